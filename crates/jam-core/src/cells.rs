@@ -1,0 +1,249 @@
+//! The Lees–Edwards cell grid: a spatial index of wrapped positions that finds
+//! every periodic image of every particle within a radius, including images
+//! across the sheared top/bottom boundary.
+//!
+//! Across that boundary the row of cells above is displaced by the offset
+//! `delta`, so the search there is centred on the column that holds
+//! `x - my delta`, not on `x`'s own column. Boxes too small for a
+//! `(2k+1) x (2k+1)` search without visiting a cell twice fall back to one
+//! cell holding every particle, searched over all nearby images.
+
+use glam::DVec2;
+
+use crate::CoreError;
+use crate::error::ForceError;
+use crate::forces::{ForceField, PairSums, Request, StepHint, check_lengths, pair_force};
+use crate::geometry::LeesEdwardsBox;
+use crate::pair::PairLaw;
+use crate::particles::Particles;
+
+/// Relative slack on cell sizes and search ranges, so that no rounding at a
+/// cell edge can hide a pair.
+const CELL_SLACK: f64 = 1e-9;
+
+/// A square grid of `n x n` cells over `[0, L)^2` holding particle indices.
+#[derive(Clone, Debug, Default)]
+pub struct CellGrid {
+    length: f64,
+    offset: f64,
+    n: usize,
+    width: f64,
+    wrapped: Vec<DVec2>,
+    cell_start: Vec<u32>,
+    cell_particles: Vec<u32>,
+    cell_of: Vec<u32>,
+}
+
+impl CellGrid {
+    /// An empty grid; call [`rebuild`](Self::rebuild) before use.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Index the positions `pos` (any images) of the box `bx`, with cells no
+    /// smaller than `min_cell_size`.
+    pub fn rebuild(&mut self, pos: &[DVec2], bx: &LeesEdwardsBox, min_cell_size: f64) {
+        self.length = bx.length;
+        self.offset = bx.lees_edwards_offset();
+        let n = (bx.length / (min_cell_size * (1.0 + CELL_SLACK))).floor();
+        self.n = if n.is_finite() && n >= 3.0 {
+            n as usize
+        } else {
+            1
+        };
+        self.width = bx.length / self.n as f64;
+        self.wrapped.clear();
+        self.wrapped.extend(pos.iter().map(|&p| bx.wrap(p)));
+        let n_cells = self.n * self.n;
+        self.cell_of.clear();
+        let (n_side, width) = (self.n, self.width);
+        self.cell_of.extend(self.wrapped.iter().map(|p| {
+            let cx = ((p.x / width) as usize).min(n_side - 1);
+            let cy = ((p.y / width) as usize).min(n_side - 1);
+            (cy * n_side + cx) as u32
+        }));
+        // Stable counting sort of particle indices by cell.
+        self.cell_start.clear();
+        self.cell_start.resize(n_cells + 1, 0);
+        for &c in &self.cell_of {
+            self.cell_start[c as usize + 1] += 1;
+        }
+        for c in 0..n_cells {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        self.cell_particles.clear();
+        self.cell_particles.resize(pos.len(), 0);
+        let mut fill: Vec<u32> = self.cell_start[..n_cells].to_vec();
+        for (i, &c) in self.cell_of.iter().enumerate() {
+            let slot = &mut fill[c as usize];
+            self.cell_particles[*slot as usize] = i as u32;
+            *slot += 1;
+        }
+    }
+
+    /// Cells per side (1 when the box is too small for a cell search).
+    pub fn cells_per_side(&self) -> usize {
+        self.n
+    }
+
+    /// Side of one cell.
+    pub fn cell_width(&self) -> f64 {
+        self.width
+    }
+
+    /// Particle indices in cell order (row by row from the bottom, cells left
+    /// to right, stable within a cell): the order neighbour lists sort into.
+    pub fn cell_order(&self) -> &[u32] {
+        &self.cell_particles
+    }
+
+    /// The wrapped position of particle `i` as indexed.
+    pub fn wrapped(&self, i: usize) -> DVec2 {
+        self.wrapped[i]
+    }
+
+    /// Visit every image of every indexed particle `j` (except `j = skip`)
+    /// within distance `radius` of the point `p`: `visit(j, sep, mx, my)` with
+    /// `sep = p - (r_j + mx a + my b)`, `a = (L, 0)`, `b = (delta, L)` and
+    /// `r_j` the wrapped position. `p` must lie in `[0, L)^2` and
+    /// `radius < L`.
+    pub fn for_each_image_within(
+        &self,
+        p: DVec2,
+        radius: f64,
+        skip: Option<usize>,
+        mut visit: impl FnMut(usize, DVec2, i32, i32),
+    ) {
+        let (l, delta, n) = (self.length, self.offset, self.n);
+        let r2_max = radius * radius;
+        let k = ((radius * (1.0 + CELL_SLACK) / self.width).ceil() as usize).max(1);
+        let mut try_image = |j: usize, my: i32, mx: i32| {
+            let q = self.wrapped[j];
+            let sep = DVec2::new(
+                p.x - q.x - f64::from(my) * delta - f64::from(mx) * l,
+                p.y - q.y - f64::from(my) * l,
+            );
+            if sep.length_squared() < r2_max {
+                visit(j, sep, mx, my);
+            }
+        };
+        if n == 1 || 2 * k + 1 > n {
+            // Small box: every particle, the three image rows, and the three
+            // x-images nearest to p in each row.
+            for j in 0..self.wrapped.len() {
+                if Some(j) == skip {
+                    continue;
+                }
+                let q = self.wrapped[j];
+                for my in -1..=1 {
+                    let dx0 = p.x - q.x - f64::from(my) * delta;
+                    let m0 = (dx0 / l).round() as i32;
+                    for mx in (m0 - 1)..=(m0 + 1) {
+                        try_image(j, my, mx);
+                    }
+                }
+            }
+            return;
+        }
+        let (k, ni) = (k as i64, n as i64);
+        let cy = ((p.y / self.width) as i64).min(ni - 1);
+        for row in (cy - k)..=(cy + k) {
+            let my = row.div_euclid(ni) as i32;
+            let row_j = row.rem_euclid(ni) as usize;
+            let xc = crate::geometry::wrap_coordinate(p.x - f64::from(my) * delta, l);
+            let cx = ((xc / self.width) as i64).min(ni - 1);
+            for col in (cx - k)..=(cx + k) {
+                let cell = row_j * n + col.rem_euclid(ni) as usize;
+                let range = self.cell_start[cell] as usize..self.cell_start[cell + 1] as usize;
+                for &j in &self.cell_particles[range] {
+                    let j = j as usize;
+                    if Some(j) == skip {
+                        continue;
+                    }
+                    let dx0 = p.x - self.wrapped[j].x - f64::from(my) * delta;
+                    try_image(j, my, (dx0 / l).round() as i32);
+                }
+            }
+        }
+    }
+
+    /// Every pair `(i, j)`, `i < j`, of indexed particles with an image
+    /// closer than `radius`, one entry per image, sorted.
+    pub fn pairs_within(&self, radius: f64) -> Vec<(u32, u32)> {
+        let mut pairs = Vec::new();
+        for i in 0..self.wrapped.len() {
+            self.for_each_image_within(self.wrapped[i], radius, Some(i), |j, _, _, _| {
+                if j > i {
+                    pairs.push((i as u32, j as u32));
+                }
+            });
+        }
+        pairs.sort_unstable();
+        pairs
+    }
+}
+
+/// The simple reference force path: a fresh cell grid at every evaluation and
+/// a sequential loop over pairs. Slower than [`VerletList`](crate::VerletList)
+/// and kept as the tested reference for it.
+#[derive(Clone, Debug, Default)]
+pub struct CellGridForces<P> {
+    /// The pair law.
+    pub law: P,
+    grid: CellGrid,
+}
+
+impl<P: PairLaw> CellGridForces<P> {
+    /// A cell-grid field for `law`.
+    pub fn new(law: P) -> Self {
+        Self {
+            law,
+            grid: CellGrid::new(),
+        }
+    }
+}
+
+impl<P: PairLaw> ForceField for CellGridForces<P> {
+    fn prepare(
+        &mut self,
+        particles: &mut Particles,
+        _bx: &LeesEdwardsBox,
+        _hint: StepHint,
+    ) -> Result<(), CoreError> {
+        particles.validate()
+    }
+
+    fn compute(
+        &mut self,
+        particles: &Particles,
+        pos: &[DVec2],
+        bx: &LeesEdwardsBox,
+        request: Request,
+        forces: &mut [DVec2],
+    ) -> Result<PairSums, ForceError> {
+        check_lengths(particles, pos, forces)?;
+        let d_max = particles.max_diameter();
+        let range = self.law.cutoff(d_max);
+        self.grid.rebuild(pos, bx, range);
+        forces.fill(DVec2::ZERO);
+        let mut sums = PairSums::default();
+        let grid = &self.grid;
+        for i in 0..pos.len() {
+            let d_i = particles.diameter[i];
+            grid.for_each_image_within(grid.wrapped(i), range, Some(i), |j, sep, _, _| {
+                if j < i {
+                    return;
+                }
+                let d_ij = 0.5 * (d_i + particles.diameter[j]);
+                if let Some((f, r)) =
+                    pair_force(&self.law, sep, d_ij, particles.id[i], particles.id[j])
+                {
+                    forces[i] += f;
+                    forces[j] -= f;
+                    sums.add_pair(request, || self.law.energy(r, d_ij), sep, f, i, j);
+                }
+            });
+        }
+        Ok(sums)
+    }
+}

@@ -1,0 +1,1 @@
+//! jam-corr (under construction)

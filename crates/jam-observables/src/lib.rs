@@ -1,0 +1,1 @@
+//! jam-observables (under construction)
