@@ -1,1 +1,65 @@
-fn main() {}
+//! One force evaluation and one Heun step at N = 16384, 65536, 262144,
+//! phi = 0.8433, gammadot = 1e-4, dt = 0.2, in a sheared state.
+//!
+//!     cargo bench --bench step
+//!
+//! Throughput is reported in elements/s = particle-steps per second (per
+//! force evaluation for the `forces` group). The sheared state is prepared
+//! by shearing a random packing to strain 0.5 at gammadot = 1e-2 and then
+//! 500 steps at 1e-4, and cached under `target/jam-bench-states/`.
+
+use std::hint::black_box;
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use glam::DVec2;
+use jam::core::{ForceField, Harmonic, Request, StepHint, VerletList};
+use jam::integrate::{Heun, NoObserver, ShearDriver};
+
+mod common;
+
+fn forces(c: &mut Criterion) {
+    let mut group = c.benchmark_group("forces");
+    group.sample_size(20);
+    for &n in &[16_384usize, 65_536, 262_144] {
+        let (mut particles, bx) = common::sheared_state(n);
+        let mut field = VerletList::new(Harmonic::default(), common::SKIN).unwrap();
+        field
+            .prepare(&mut particles, &bx, StepHint::default())
+            .unwrap();
+        let mut f = vec![DVec2::ZERO; n];
+        let pos = particles.pos.clone();
+        group.throughput(Throughput::Elements(n as u64));
+        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter(|| {
+                field
+                    .compute(&particles, black_box(&pos), &bx, Request::FORCES, &mut f)
+                    .unwrap();
+            })
+        });
+    }
+    group.finish();
+}
+
+fn heun_step(c: &mut Criterion) {
+    let mut group = c.benchmark_group("heun_step");
+    group.sample_size(10);
+    for &n in &[16_384usize, 65_536, 262_144] {
+        let (particles, bx) = common::sheared_state(n);
+        let mut driver = ShearDriver::new(
+            particles,
+            bx,
+            jam::integrate::ShearParams::new(common::RATE),
+            Box::new(VerletList::new(Harmonic::default(), common::SKIN).unwrap()),
+            Box::new(Heun::new()),
+        )
+        .unwrap();
+        group.throughput(Throughput::Elements(n as u64));
+        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter(|| driver.run_steps(1, 0, &mut NoObserver).unwrap())
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, forces, heun_step);
+criterion_main!(benches);

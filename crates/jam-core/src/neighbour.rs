@@ -169,10 +169,15 @@ impl<P: PairLaw> VerletList<P> {
     #[inline]
     fn covers(&self, moved: f64, g: f64) -> bool {
         let g = g.abs();
-        2.0 * moved * (1.0 + g) + g * self.d_max < self.skin_used
+        2.0 * moved * (1.0 + g) + g * self.d_max <= self.skin_used
     }
 
-    fn rebuild(&mut self, particles: &mut Particles, bx: &LeesEdwardsBox) -> Result<(), CoreError> {
+    fn rebuild(
+        &mut self,
+        particles: &mut Particles,
+        bx: &LeesEdwardsBox,
+        hint: StepHint,
+    ) -> Result<(), CoreError> {
         particles.validate()?;
         let n = particles.len();
         self.n = n;
@@ -183,8 +188,12 @@ impl<P: PairLaw> VerletList<P> {
                 max_diameter: particles.max_diameter(),
             });
         }
-        // The list radius must stay below L so that three image rows suffice.
-        self.skin_used = self.skin.min(0.5 * (bx.length - self.d_max));
+        // Widen the skin when the coming step is foreseen to move particles
+        // further than the skin covers (large forces, e.g. a random start);
+        // the list radius must stay below L so that three image rows suffice.
+        let g = (hint.strain_ahead - bx.strain).abs();
+        let needed = 1.25 * (2.0 * hint.displacement_ahead * (1.0 + g) + g * self.d_max);
+        self.skin_used = self.skin.max(needed).min(0.5 * (bx.length - self.d_max));
         let radius = self.d_max + self.skin_used;
         self.grid_len = bx.length;
         particles.wrap(bx);
@@ -314,7 +323,7 @@ impl<P: PairLaw> ForceField for VerletList<P> {
             !self.covers(moved + hint.displacement_ahead, g)
         };
         if stale {
-            self.rebuild(particles, bx)?;
+            self.rebuild(particles, bx, hint)?;
         }
         Ok(())
     }

@@ -28,6 +28,12 @@ pub enum XyzError {
         /// What it found (possibly shortened).
         found: String,
     },
+    /// A value to be written is NaN or infinite (it could not be read back).
+    #[error("cannot write a non-finite {what}")]
+    NonFinite {
+        /// Which quantity.
+        what: &'static str,
+    },
     /// The underlying reader or writer failed.
     #[error("i/o error: {0}")]
     Io(#[from] std::io::Error),
@@ -78,9 +84,30 @@ impl XyzFrame {
 /// Write one frame. Positions are wrapped into `[0, L)^2` as written.
 ///
 /// # Errors
+/// [`XyzError::NonFinite`] for a NaN or infinite value (nothing is written);
 /// [`XyzError::Io`] when writing fails.
 pub fn write_frame<W: Write>(w: &mut W, frame: &XyzFrame) -> Result<(), XyzError> {
     let p = &frame.particles;
+    let finite = |what, ok: bool| {
+        if ok {
+            Ok(())
+        } else {
+            Err(XyzError::NonFinite { what })
+        }
+    };
+    finite("box length", frame.length.is_finite() && frame.length > 0.0)?;
+    finite("strain", frame.strain.is_finite())?;
+    finite("shear rate", frame.shear_rate.is_finite())?;
+    finite("time", frame.time.is_finite())?;
+    finite("phi", frame.phi.is_finite())?;
+    finite("position", p.pos.iter().all(|q| q.is_finite()))?;
+    finite("diameter", p.diameter.iter().all(|d| d.is_finite()))?;
+    if let Some(v) = &frame.velocity {
+        finite(
+            "velocity",
+            v.iter().all(|q| q.is_finite()) && v.len() == p.len(),
+        )?;
+    }
     let n = p.len();
     let l = frame.length;
     let bx = crate::LeesEdwardsBox::new(l, frame.strain);
@@ -165,7 +192,7 @@ struct Columns {
 
 fn parse_properties(spec: &str, line: usize) -> Result<Columns, XyzError> {
     let fields: Vec<&str> = spec.split(':').collect();
-    if fields.len() % 3 != 0 || fields.is_empty() {
+    if !fields.len().is_multiple_of(3) || fields.is_empty() {
         return Err(parse_err(
             line,
             "Properties as name:type:count triples",

@@ -1,1 +1,16 @@
-//! jam-integrate
+//! # jam-integrate
+//!
+//! Time integration of the overdamped, sheared dynamics of SPEC §2:
+//! the [`Stepper`] trait with [`Euler`] and [`Heun`], and the
+//! [`ShearDriver`] that owns a configuration, keeps the strain as exact
+//! bookkeeping of the step count, detects instability and calls
+//! [`Observer`]s every `k` steps.
+
+pub mod driver;
+pub mod stepper;
+
+pub use driver::{
+    DEFAULT_MAX_DISPLACEMENT, Frame, NoObserver, Observer, ObserverError, Observers, RunError,
+    RunSummary, ShearDriver, ShearParams,
+};
+pub use stepper::{Euler, Heun, StepContext, StepFailure, StepReport, Stepper, stepper_by_name};

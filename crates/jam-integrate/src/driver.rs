@@ -1,0 +1,556 @@
+//! The shear driver: owns the particles, the force field and the stepper,
+//! keeps the strain as exact bookkeeping of the integer step count, and calls
+//! observers every `k` steps.
+
+use glam::DVec2;
+use jam_core::{
+    CoreError, ForceError, ForceField, LeesEdwardsBox, PairSums, Particles, Request, StepHint,
+};
+use thiserror::Error;
+
+use crate::stepper::{StepContext, StepFailure, Stepper};
+
+/// Default bound on the nonaffine displacement of any particle in one step
+/// (units of the small diameter). Stable dynamics at `dt = 0.2` moves
+/// particles by at most a few hundredths per step in steady shear and by up
+/// to ~0.3 in the first steps from a random start; an unstable integration
+/// grows geometrically and crosses this bound long before any NaN appears.
+pub const DEFAULT_MAX_DISPLACEMENT: f64 = 0.5;
+
+/// Parameters of the sheared dynamics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShearParams {
+    /// Shear rate `gammadot` (units of `1/t0`; positive, zero or negative).
+    pub shear_rate: f64,
+    /// Time step `dt` (units of `t0`; default 0.2).
+    pub dt: f64,
+    /// Drag coefficient `k_d` (default 1).
+    pub k_d: f64,
+    /// Instability bound on the nonaffine displacement per step.
+    pub max_displacement: f64,
+}
+
+impl ShearParams {
+    /// Shear at `shear_rate` with `dt = 0.2`, `k_d = 1` and the default bound.
+    pub fn new(shear_rate: f64) -> Self {
+        Self {
+            shear_rate,
+            dt: 0.2,
+            k_d: 1.0,
+            max_displacement: DEFAULT_MAX_DISPLACEMENT,
+        }
+    }
+
+    /// Set the time step.
+    pub fn dt(mut self, dt: f64) -> Self {
+        self.dt = dt;
+        self
+    }
+
+    /// Check every field, naming the first bad one.
+    ///
+    /// # Errors
+    /// [`RunError::InvalidParameter`].
+    pub fn validate(&self) -> Result<(), RunError> {
+        let bad = |name: &'static str, value: f64, expected: &'static str| {
+            Err(RunError::InvalidParameter {
+                name,
+                value: value.to_string(),
+                expected,
+            })
+        };
+        if !self.shear_rate.is_finite() {
+            return bad("shear_rate", self.shear_rate, "a finite shear rate");
+        }
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return bad("dt", self.dt, "a finite time step > 0");
+        }
+        if !(self.k_d.is_finite() && self.k_d > 0.0) {
+            return bad("k_d", self.k_d, "a finite drag coefficient > 0");
+        }
+        if !(self.max_displacement.is_finite() && self.max_displacement > 0.0) {
+            return bad(
+                "max_displacement",
+                self.max_displacement,
+                "a finite displacement bound > 0",
+            );
+        }
+        Ok(())
+    }
+}
+
+/// Why a run stopped early. The driver's state is the last good step.
+#[derive(Debug, Error)]
+pub enum RunError {
+    /// The integration became unstable.
+    #[error(
+        "step {step} (strain {strain:.6}): a particle moved {displacement:.3e} (nonaffine) in one step, beyond the bound {bound}; the integration is unstable: use a smaller dt (now {dt})"
+    )]
+    Unstable {
+        /// Step that failed (the state is that of the step before).
+        step: u64,
+        /// Strain at the start of the failed step.
+        strain: f64,
+        /// The displacement that crossed the bound (NaN for a non-finite coordinate).
+        displacement: f64,
+        /// The bound.
+        bound: f64,
+        /// The time step in use.
+        dt: f64,
+    },
+    /// A parameter is out of range.
+    #[error("invalid {name} = {value}: {expected}")]
+    InvalidParameter {
+        /// Name of the parameter.
+        name: &'static str,
+        /// Its value, printed.
+        value: String,
+        /// What was expected.
+        expected: &'static str,
+    },
+    /// The configuration is unusable.
+    #[error(transparent)]
+    Core(#[from] CoreError),
+    /// The force field failed even after a rebuild.
+    #[error("step {step}: {source}")]
+    Force {
+        /// The failing step.
+        step: u64,
+        /// The force-field error.
+        source: ForceError,
+    },
+    /// An observer reported an error.
+    #[error("observer failed at step {step}: {source}")]
+    Observer {
+        /// The step observed.
+        step: u64,
+        /// The observer's error.
+        source: ObserverError,
+    },
+}
+
+/// Error type observers return.
+pub type ObserverError = Box<dyn std::error::Error + Send + Sync>;
+
+/// A configuration as handed to observers, with the forces of one evaluation.
+#[derive(Debug)]
+pub struct Frame<'a> {
+    /// Steps taken since the driver's strain origin.
+    pub step: u64,
+    /// Strain `gamma`.
+    pub strain: f64,
+    /// Time `t` (units of `t0`).
+    pub time: f64,
+    /// The box at this strain.
+    pub bx: LeesEdwardsBox,
+    /// Shear rate `gammadot`.
+    pub shear_rate: f64,
+    /// Drag `k_d`, so that `dv_i = forces[i] / k_d`.
+    pub k_d: f64,
+    /// The particles (memory order; `particles.pos` may be unwrapped).
+    pub particles: &'a Particles,
+    /// Positions wrapped into `[0, L)^2`, in the same order.
+    pub positions: &'a [DVec2],
+    /// Elastic forces `F_i` at this configuration.
+    pub forces: &'a [DVec2],
+    /// The pair sums the observers asked for.
+    pub sums: &'a PairSums,
+}
+
+impl Frame<'_> {
+    /// Nonaffine velocity `dv_i = F_i / k_d` of particle at memory index `i`.
+    pub fn nonaffine_velocity(&self, i: usize) -> DVec2 {
+        self.forces[i] / self.k_d
+    }
+
+    /// Full velocity `v_i = u(y_i) + dv_i`, with `y_i` wrapped.
+    pub fn velocity(&self, i: usize) -> DVec2 {
+        self.bx
+            .affine_velocity(self.shear_rate, self.positions[i].y)
+            + self.nonaffine_velocity(i)
+    }
+}
+
+/// Something that looks at the configuration every few steps.
+pub trait Observer {
+    /// The pair sums this observer needs from the force evaluation it sees.
+    fn request(&self) -> Request {
+        Request::FORCES
+    }
+    /// Look at one frame.
+    ///
+    /// # Errors
+    /// Any error stops the run with [`RunError::Observer`].
+    fn observe(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError>;
+}
+
+/// An observer that does nothing (for runs without observation).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoObserver;
+
+impl Observer for NoObserver {
+    fn observe(&mut self, _frame: &Frame<'_>) -> Result<(), ObserverError> {
+        Ok(())
+    }
+}
+
+impl<F: FnMut(&Frame<'_>) -> Result<(), ObserverError>> Observer for F {
+    fn observe(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+        self(frame)
+    }
+}
+
+/// Several observers seen as one: the request is the union, each observes in turn.
+pub struct Observers<'a>(pub Vec<&'a mut dyn Observer>);
+
+impl Observer for Observers<'_> {
+    fn request(&self) -> Request {
+        self.0
+            .iter()
+            .fold(Request::FORCES, |r, o| r.union(o.request()))
+    }
+    fn observe(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+        for o in &mut self.0 {
+            o.observe(frame)?;
+        }
+        Ok(())
+    }
+}
+
+/// Summary of a call to [`ShearDriver::run_steps`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RunSummary {
+    /// Steps taken.
+    pub steps: u64,
+    /// Force evaluations made by the stepper (observation excluded).
+    pub force_evaluations: u64,
+    /// Neighbour rebuilds during the call.
+    pub rebuilds: u64,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+}
+
+/// Drives a sheared simulation.
+///
+/// The strain after `step` steps is `strain_origin + shear_rate * dt * step`,
+/// computed from the integer count, never accumulated.
+///
+/// ```
+/// use jam_core::{Bidisperse, Harmonic, VerletList};
+/// use jam_integrate::{Heun, NoObserver, ShearDriver, ShearParams};
+/// let (particles, bx) = Bidisperse::new(128, 0.8433).seed(1).build()?;
+/// let field = VerletList::new(Harmonic::default(), 0.3)?;
+/// let mut driver = ShearDriver::new(
+///     particles, bx, ShearParams::new(1e-3), Box::new(field), Box::new(Heun::new()),
+/// )?;
+/// driver.run_steps(100, 0, &mut NoObserver)?;
+/// assert!((driver.strain() - 100.0 * 1e-3 * 0.2).abs() < 1e-15);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub struct ShearDriver {
+    /// The particles (memory order may change at neighbour rebuilds).
+    pub particles: Particles,
+    /// Box side `L`.
+    pub length: f64,
+    /// Strain at step 0.
+    pub strain_origin: f64,
+    /// Time at step 0.
+    pub time_origin: f64,
+    /// Steps taken since the origin.
+    pub step: u64,
+    params: ShearParams,
+    field: Box<dyn ForceField>,
+    stepper: Box<dyn Stepper>,
+    last_displacement: f64,
+    forces: Vec<DVec2>,
+    wrapped: Vec<DVec2>,
+}
+
+impl ShearDriver {
+    /// A driver starting from `particles` in `bx` (its strain is the origin).
+    ///
+    /// # Errors
+    /// [`RunError::InvalidParameter`] or [`RunError::Core`] for bad input.
+    pub fn new(
+        particles: Particles,
+        bx: LeesEdwardsBox,
+        params: ShearParams,
+        field: Box<dyn ForceField>,
+        stepper: Box<dyn Stepper>,
+    ) -> Result<Self, RunError> {
+        params.validate()?;
+        particles.validate()?;
+        if !(bx.length.is_finite() && bx.length > 0.0 && bx.strain.is_finite()) {
+            return Err(RunError::InvalidParameter {
+                name: "box",
+                value: format!("L = {}, strain = {}", bx.length, bx.strain),
+                expected: "a finite box side > 0 and a finite strain",
+            });
+        }
+        if bx.length < 2.0 * particles.max_diameter() {
+            return Err(CoreError::BoxTooSmall {
+                length: bx.length,
+                max_diameter: particles.max_diameter(),
+            }
+            .into());
+        }
+        Ok(Self {
+            particles,
+            length: bx.length,
+            strain_origin: bx.strain,
+            time_origin: 0.0,
+            step: 0,
+            params,
+            field,
+            stepper,
+            last_displacement: 0.0,
+            forces: Vec::new(),
+            wrapped: Vec::new(),
+        })
+    }
+
+    /// The dynamics parameters.
+    pub fn params(&self) -> ShearParams {
+        self.params
+    }
+
+    /// Change the shear rate from now on: the current strain becomes the new
+    /// origin, so bookkeeping stays exact in the step count.
+    ///
+    /// # Errors
+    /// [`RunError::InvalidParameter`] for a non-finite rate.
+    pub fn set_shear_rate(&mut self, shear_rate: f64) -> Result<(), RunError> {
+        let params = ShearParams {
+            shear_rate,
+            ..self.params
+        };
+        params.validate()?;
+        self.strain_origin = self.strain();
+        self.time_origin = self.time();
+        self.step = 0;
+        self.params = params;
+        Ok(())
+    }
+
+    /// Strain after `step` steps: `strain_origin + gammadot dt step`.
+    pub fn strain_at(&self, step: u64) -> f64 {
+        self.strain_origin + self.params.shear_rate * self.params.dt * step as f64
+    }
+
+    /// Current strain `gamma`.
+    pub fn strain(&self) -> f64 {
+        self.strain_at(self.step)
+    }
+
+    /// Current time `t = time_origin + dt * step`.
+    pub fn time(&self) -> f64 {
+        self.time_origin + self.params.dt * self.step as f64
+    }
+
+    /// The box at the current strain.
+    pub fn current_box(&self) -> LeesEdwardsBox {
+        LeesEdwardsBox::new(self.length, self.strain())
+    }
+
+    /// The stepper's name.
+    pub fn stepper_name(&self) -> &'static str {
+        self.stepper.name()
+    }
+
+    /// Neighbour rebuilds so far.
+    pub fn rebuilds(&self) -> u64 {
+        self.field.rebuilds()
+    }
+
+    /// Advance one step, rebuilding neighbour structures as needed.
+    ///
+    /// # Errors
+    /// [`RunError::Unstable`] (state unchanged), [`RunError::Force`].
+    pub fn step_once(&mut self) -> Result<(), RunError> {
+        let ctx = StepContext {
+            box_start: self.current_box(),
+            box_end: LeesEdwardsBox::new(self.length, self.strain_at(self.step + 1)),
+            shear_rate: self.params.shear_rate,
+            dt: self.params.dt,
+            k_d: self.params.k_d,
+        };
+        let mut hint = StepHint {
+            strain_ahead: ctx.box_end.strain,
+            displacement_ahead: 1.5 * self.last_displacement,
+        };
+        for attempt in 0..3 {
+            self.field
+                .prepare(&mut self.particles, &ctx.box_start, hint)?;
+            match self.stepper.step(
+                &ctx,
+                &mut self.particles,
+                self.field.as_mut(),
+                self.params.max_displacement,
+            ) {
+                Ok(report) => {
+                    self.last_displacement = report.max_displacement;
+                    self.step += 1;
+                    return Ok(());
+                }
+                Err(StepFailure::Unstable { displacement }) => {
+                    return Err(RunError::Unstable {
+                        step: self.step + 1,
+                        strain: ctx.box_start.strain,
+                        displacement,
+                        bound: self.params.max_displacement,
+                        dt: self.params.dt,
+                    });
+                }
+                Err(StepFailure::Force(ForceError::StaleNeighbourList { moved, .. }))
+                    if attempt < 2 =>
+                {
+                    // The step moved particles further than foreseen: rebuild
+                    // at the accepted positions with room for that motion.
+                    self.field.invalidate();
+                    let moved = if moved.is_finite() { moved } else { 0.0 };
+                    hint.displacement_ahead = hint
+                        .displacement_ahead
+                        .max(2.0 * moved)
+                        .max(1.5 * self.last_displacement);
+                }
+                Err(StepFailure::Force(source)) => {
+                    return Err(RunError::Force {
+                        step: self.step + 1,
+                        source,
+                    });
+                }
+            }
+        }
+        Err(RunError::Force {
+            step: self.step + 1,
+            source: ForceError::StaleNeighbourList {
+                moved: f64::NAN,
+                strain: 0.0,
+            },
+        })
+    }
+
+    /// Take `steps` steps, calling `observer` after every step whose count is
+    /// a multiple of `every` (never when `every = 0`).
+    ///
+    /// # Errors
+    /// The first [`RunError`]; steps already taken stay taken.
+    pub fn run_steps(
+        &mut self,
+        steps: u64,
+        every: u64,
+        observer: &mut dyn Observer,
+    ) -> Result<RunSummary, RunError> {
+        let start = std::time::Instant::now();
+        let rebuilds0 = self.rebuilds();
+        for _ in 0..steps {
+            self.step_once()?;
+            if every > 0 && self.step.is_multiple_of(every) {
+                self.observe(observer)?;
+            }
+        }
+        Ok(RunSummary {
+            steps,
+            force_evaluations: steps * self.stepper.force_evaluations() as u64,
+            rebuilds: self.rebuilds() - rebuilds0,
+            seconds: start.elapsed().as_secs_f64(),
+        })
+    }
+
+    /// Steps needed from now to reach `target` strain (rounded up).
+    ///
+    /// # Errors
+    /// [`RunError::InvalidParameter`] when the rate is zero or points away
+    /// from the target.
+    pub fn steps_to_strain(&self, target: f64) -> Result<u64, RunError> {
+        let per_step = self.params.shear_rate * self.params.dt;
+        let remaining = (target - self.strain()) / per_step;
+        if !remaining.is_finite() || remaining < 0.0 {
+            return Err(RunError::InvalidParameter {
+                name: "target strain",
+                value: target.to_string(),
+                expected: "a strain reachable at the current (non-zero) shear rate",
+            });
+        }
+        // Guard against 0.3/1e-4/0.2 = 14999.999...: round when within 1e-9.
+        let nearest = remaining.round();
+        Ok(if (remaining - nearest).abs() < 1e-9 * nearest.max(1.0) {
+            nearest as u64
+        } else {
+            remaining.ceil() as u64
+        })
+    }
+
+    /// Run until the strain reaches `target`, observing every `every` steps.
+    ///
+    /// # Errors
+    /// As [`run_steps`](Self::run_steps) and [`steps_to_strain`](Self::steps_to_strain).
+    pub fn run_to_strain(
+        &mut self,
+        target: f64,
+        every: u64,
+        observer: &mut dyn Observer,
+    ) -> Result<RunSummary, RunError> {
+        let steps = self.steps_to_strain(target)?;
+        self.run_steps(steps, every, observer)
+    }
+
+    /// Evaluate forces at the current configuration and show them to `observer`.
+    ///
+    /// # Errors
+    /// [`RunError::Force`] or [`RunError::Observer`].
+    pub fn observe(&mut self, observer: &mut dyn Observer) -> Result<(), RunError> {
+        let bx = self.current_box();
+        let n = self.particles.len();
+        self.forces.resize(n, DVec2::ZERO);
+        let request = observer.request();
+        let hint = StepHint {
+            strain_ahead: bx.strain,
+            displacement_ahead: 0.0,
+        };
+        self.field.prepare(&mut self.particles, &bx, hint)?;
+        let sums = self
+            .field
+            .compute(
+                &self.particles,
+                &self.particles.pos,
+                &bx,
+                request,
+                &mut self.forces,
+            )
+            .map_err(|source| RunError::Force {
+                step: self.step,
+                source,
+            })?;
+        self.wrapped.clear();
+        self.wrapped
+            .extend(self.particles.pos.iter().map(|&p| bx.wrap(p)));
+        let frame = Frame {
+            step: self.step,
+            strain: bx.strain,
+            time: self.time(),
+            bx,
+            shear_rate: self.params.shear_rate,
+            k_d: self.params.k_d,
+            particles: &self.particles,
+            positions: &self.wrapped,
+            forces: &self.forces,
+            sums: &sums,
+        };
+        observer
+            .observe(&frame)
+            .map_err(|source| RunError::Observer {
+                step: self.step,
+                source,
+            })
+    }
+
+    /// The particles with positions wrapped into the box, sorted by id (for
+    /// writing frames and checkpoints).
+    pub fn snapshot(&self) -> Particles {
+        let mut p = self.particles.clone();
+        p.wrap(&self.current_box());
+        p.sort_by_id();
+        p
+    }
+}

@@ -1,0 +1,315 @@
+//! Steppers for the overdamped equation of motion (SPEC §2):
+//! `dr_i/dt = u(y_i) + F_i / k_d`, `u(y) = gammadot (y - L/2) x̂`.
+
+use glam::DVec2;
+use jam_core::{ForceError, ForceField, LeesEdwardsBox, Particles, Request};
+use rayon::prelude::*;
+
+/// Particles per work unit of the per-particle sweeps (fixed, so results do
+/// not depend on the thread count).
+const CHUNK: usize = 2048;
+
+/// Everything a stepper needs to know about one step besides the particles.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepContext {
+    /// The box at the start of the step (strain `gamma(t)`).
+    pub box_start: LeesEdwardsBox,
+    /// The box at the end of the step (strain `gamma(t + dt)`).
+    pub box_end: LeesEdwardsBox,
+    /// Shear rate `gammadot` (any sign, or 0).
+    pub shear_rate: f64,
+    /// Time step `dt` (units of `t0 = k_d d_s^2 / k_e`).
+    pub dt: f64,
+    /// Drag coefficient `k_d`.
+    pub k_d: f64,
+}
+
+/// What a successful step reports.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepReport {
+    /// Largest nonaffine displacement `|dt dv_i|` of any particle in the step
+    /// (units of the small diameter).
+    pub max_displacement: f64,
+}
+
+/// Why a step did not complete. The particles are left as they were at the
+/// start of the step.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StepFailure {
+    /// The force field could not evaluate (e.g. a stale neighbour list).
+    Force(ForceError),
+    /// A coordinate became non-finite or a particle moved (nonaffinely) more
+    /// than the bound in one step.
+    Unstable {
+        /// The offending nonaffine displacement (may be NaN or infinite).
+        displacement: f64,
+    },
+}
+
+impl From<ForceError> for StepFailure {
+    fn from(e: ForceError) -> Self {
+        StepFailure::Force(e)
+    }
+}
+
+/// An integration scheme for the overdamped dynamics.
+///
+/// A stepper owns its scratch buffers (allocated on the first step, reused
+/// afterwards) and advances `particles.pos` by one step of `ctx.dt`, or
+/// leaves them unchanged and reports a [`StepFailure`].
+pub trait Stepper: Send {
+    /// Short name (`"euler"`, `"heun"`).
+    fn name(&self) -> &'static str;
+    /// Force evaluations per step.
+    fn force_evaluations(&self) -> usize;
+    /// Advance one step. `max_displacement` is the instability bound on the
+    /// nonaffine displacement of any particle in one step.
+    ///
+    /// # Errors
+    /// [`StepFailure`], with the particles unchanged.
+    fn step(
+        &mut self,
+        ctx: &StepContext,
+        particles: &mut Particles,
+        field: &mut dyn ForceField,
+        max_displacement: f64,
+    ) -> Result<StepReport, StepFailure>;
+}
+
+/// Forward Euler: `r(t+dt) = r(t) + dt [u(y) + F(r, t)/k_d]`.
+#[derive(Clone, Debug, Default)]
+pub struct Euler {
+    forces: Vec<DVec2>,
+    next: Vec<DVec2>,
+    partial: Vec<f64>,
+}
+
+impl Euler {
+    /// A new Euler stepper.
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+/// Heun (explicit trapezoid): predictor `r* = r + dt v(r, t)`, corrector
+/// `r(t+dt) = r + dt/2 [v(r, t) + v(r*, t+dt)]`, the second force evaluated
+/// at the Lees–Edwards offset of `t + dt` and the affine term at the
+/// predictor's *unwrapped* `y*` (positions are never wrapped mid-step).
+#[derive(Clone, Debug, Default)]
+pub struct Heun {
+    forces: Vec<DVec2>,
+    forces_star: Vec<DVec2>,
+    star: Vec<DVec2>,
+    partial: Vec<f64>,
+}
+
+impl Heun {
+    /// A new Heun stepper.
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+fn ensure_len(v: &mut Vec<DVec2>, n: usize) {
+    if v.len() != n {
+        v.clear();
+        v.resize(n, DVec2::ZERO);
+    }
+}
+
+/// Largest value in `partial`, treating NaN as infinitely bad.
+fn max_with_nan(partial: &[f64]) -> f64 {
+    partial.iter().fold(0.0f64, |m, &v| {
+        if v.is_nan() || m.is_nan() {
+            f64::NAN
+        } else {
+            m.max(v)
+        }
+    })
+}
+
+/// Check a step's largest displacement and all new coordinates.
+fn check_stable(max_disp: f64, bound: f64) -> Result<StepReport, StepFailure> {
+    if max_disp.is_finite() && max_disp <= bound {
+        Ok(StepReport {
+            max_displacement: max_disp,
+        })
+    } else {
+        Err(StepFailure::Unstable {
+            displacement: max_disp,
+        })
+    }
+}
+
+impl Stepper for Euler {
+    fn name(&self) -> &'static str {
+        "euler"
+    }
+
+    fn force_evaluations(&self) -> usize {
+        1
+    }
+
+    fn step(
+        &mut self,
+        ctx: &StepContext,
+        particles: &mut Particles,
+        field: &mut dyn ForceField,
+        max_displacement: f64,
+    ) -> Result<StepReport, StepFailure> {
+        let n = particles.len();
+        ensure_len(&mut self.forces, n);
+        ensure_len(&mut self.next, n);
+        self.partial.resize(n.div_ceil(CHUNK), 0.0);
+        field.compute(
+            particles,
+            &particles.pos,
+            &ctx.box_start,
+            Request::FORCES,
+            &mut self.forces,
+        )?;
+        let (dt, rate, inv_kd, half_l) = (
+            ctx.dt,
+            ctx.shear_rate,
+            1.0 / ctx.k_d,
+            0.5 * ctx.box_start.length,
+        );
+        let (pos, forces) = (&particles.pos, &self.forces);
+        self.next
+            .par_chunks_mut(CHUNK)
+            .zip(self.partial.par_iter_mut())
+            .enumerate()
+            .for_each(|(c, (out, worst))| {
+                let mut m = 0.0f64;
+                for (k, r_new) in out.iter_mut().enumerate() {
+                    let i = c * CHUNK + k;
+                    let r = pos[i];
+                    let step_nonaffine = forces[i] * (dt * inv_kd);
+                    *r_new = r + DVec2::new(dt * rate * (r.y - half_l), 0.0) + step_nonaffine;
+                    let d = step_nonaffine.length();
+                    m = if d.is_nan() || !r_new.is_finite() {
+                        f64::NAN
+                    } else {
+                        m.max(d)
+                    };
+                    if m.is_nan() {
+                        break;
+                    }
+                }
+                *worst = m;
+            });
+        let report = check_stable(max_with_nan(&self.partial), max_displacement)?;
+        std::mem::swap(&mut particles.pos, &mut self.next);
+        Ok(report)
+    }
+}
+
+impl Stepper for Heun {
+    fn name(&self) -> &'static str {
+        "heun"
+    }
+
+    fn force_evaluations(&self) -> usize {
+        2
+    }
+
+    fn step(
+        &mut self,
+        ctx: &StepContext,
+        particles: &mut Particles,
+        field: &mut dyn ForceField,
+        max_displacement: f64,
+    ) -> Result<StepReport, StepFailure> {
+        let n = particles.len();
+        ensure_len(&mut self.forces, n);
+        ensure_len(&mut self.forces_star, n);
+        ensure_len(&mut self.star, n);
+        self.partial.resize(n.div_ceil(CHUNK), 0.0);
+        let (dt, rate, inv_kd, half_l) = (
+            ctx.dt,
+            ctx.shear_rate,
+            1.0 / ctx.k_d,
+            0.5 * ctx.box_start.length,
+        );
+        field.compute(
+            particles,
+            &particles.pos,
+            &ctx.box_start,
+            Request::FORCES,
+            &mut self.forces,
+        )?;
+        // Predictor: one sweep. Its displacement is an Euler step's, held to
+        // the same bound, so a wildly unstable step stops here.
+        {
+            let (pos, forces) = (&particles.pos, &self.forces);
+            self.star
+                .par_chunks_mut(CHUNK)
+                .zip(self.partial.par_iter_mut())
+                .enumerate()
+                .for_each(|(c, (out, worst))| {
+                    let mut m = 0.0f64;
+                    for (k, r_star) in out.iter_mut().enumerate() {
+                        let i = c * CHUNK + k;
+                        let r = pos[i];
+                        let step_nonaffine = forces[i] * (dt * inv_kd);
+                        *r_star = r + DVec2::new(dt * rate * (r.y - half_l), 0.0) + step_nonaffine;
+                        let d = step_nonaffine.length();
+                        m = if d.is_nan() { f64::NAN } else { m.max(d) };
+                    }
+                    *worst = m;
+                });
+        }
+        check_stable(max_with_nan(&self.partial), max_displacement)?;
+        field.compute(
+            particles,
+            &self.star,
+            &ctx.box_end,
+            Request::FORCES,
+            &mut self.forces_star,
+        )?;
+        // Corrector: one sweep, writing r(t+dt) over r* (each entry is read
+        // before it is overwritten).
+        {
+            let (pos, forces, forces_star) = (&particles.pos, &self.forces, &self.forces_star);
+            let half_dt = 0.5 * dt;
+            self.star
+                .par_chunks_mut(CHUNK)
+                .zip(self.partial.par_iter_mut())
+                .enumerate()
+                .for_each(|(c, (out, worst))| {
+                    let mut m = 0.0f64;
+                    for (k, slot) in out.iter_mut().enumerate() {
+                        let i = c * CHUNK + k;
+                        let r = pos[i];
+                        let y_star = slot.y;
+                        let affine = half_dt * rate * ((r.y - half_l) + (y_star - half_l));
+                        let step_nonaffine = (forces[i] + forces_star[i]) * (half_dt * inv_kd);
+                        let r_new = r + DVec2::new(affine, 0.0) + step_nonaffine;
+                        *slot = r_new;
+                        let d = step_nonaffine.length();
+                        m = if d.is_nan() || !r_new.is_finite() {
+                            f64::NAN
+                        } else {
+                            m.max(d)
+                        };
+                        if m.is_nan() {
+                            break;
+                        }
+                    }
+                    *worst = m;
+                });
+        }
+        let report = check_stable(max_with_nan(&self.partial), max_displacement)?;
+        std::mem::swap(&mut particles.pos, &mut self.star);
+        Ok(report)
+    }
+}
+
+/// The stepper named `name` (`"euler"` or `"heun"`), boxed.
+pub fn stepper_by_name(name: &str) -> Option<Box<dyn Stepper>> {
+    match name {
+        "euler" => Some(Box::new(Euler::new())),
+        "heun" => Some(Box::new(Heun::new())),
+        _ => None,
+    }
+}

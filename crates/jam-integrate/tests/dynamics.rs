@@ -1,0 +1,295 @@
+//! The steppers and the shear driver against analytic solutions, the
+//! brute-force reference, and their own invariants.
+#![allow(clippy::unwrap_used, clippy::needless_range_loop)]
+
+use glam::DVec2;
+use jam_core::{
+    Bidisperse, BruteForce, ForceField, Harmonic, LeesEdwardsBox, Particles, Request, Species,
+    VerletList,
+};
+use jam_integrate::{
+    Euler, Frame, Heun, NoObserver, ObserverError, RunError, ShearDriver, ShearParams, Stepper,
+};
+
+fn driver(
+    p: Particles,
+    bx: LeesEdwardsBox,
+    params: ShearParams,
+    stepper: Box<dyn Stepper>,
+) -> ShearDriver {
+    ShearDriver::new(
+        p,
+        bx,
+        params,
+        Box::new(VerletList::new(Harmonic::default(), 0.3).unwrap()),
+        stepper,
+    )
+    .unwrap()
+}
+
+fn single(pos: DVec2) -> Particles {
+    Particles {
+        pos: vec![pos],
+        diameter: vec![1.0],
+        species: vec![Species::Small],
+        id: vec![0],
+    }
+}
+
+#[test]
+fn lone_particle_moves_with_the_affine_flow() {
+    let l = 5.0;
+    for stepper in [
+        Box::new(Euler::new()) as Box<dyn Stepper>,
+        Box::new(Heun::new()),
+    ] {
+        for rate in [1e-2, -3e-3, 0.0] {
+            let y0 = 4.2;
+            let mut d = driver(
+                single(DVec2::new(1.0, y0)),
+                LeesEdwardsBox::new(l, 0.0),
+                ShearParams::new(rate),
+                stepper.clone_box(),
+            );
+            d.run_steps(1000, 0, &mut NoObserver).unwrap();
+            let t = d.time();
+            let expect = jam_core::wrap_coordinate(1.0 + rate * (y0 - 0.5 * l) * t, l);
+            let got = d.snapshot().pos[0];
+            assert!(
+                (got.x - expect).abs() < 1e-12,
+                "rate {rate}: {} vs {expect}",
+                got.x
+            );
+            assert_eq!(got.y, y0);
+        }
+    }
+}
+
+/// Lets the test build a fresh stepper of the same kind.
+trait CloneBox {
+    fn clone_box(&self) -> Box<dyn Stepper>;
+}
+impl CloneBox for Box<dyn Stepper> {
+    fn clone_box(&self) -> Box<dyn Stepper> {
+        jam_integrate::stepper_by_name(self.name()).unwrap()
+    }
+}
+
+#[test]
+fn particle_leaving_through_the_top_reenters_shifted() {
+    let l = 6.0;
+    let strain = 0.25; // delta = 1.5
+    let mut d = driver(
+        single(DVec2::new(2.0, l + 0.5)),
+        LeesEdwardsBox::new(l, strain),
+        ShearParams::new(0.0),
+        Box::new(Euler::new()),
+    );
+    let p = d.snapshot().pos[0];
+    assert!((p - DVec2::new(0.5, 0.5)).length() < 1e-12, "{p}");
+    d.particles.pos[0] = DVec2::new(0.5, -0.25);
+    let p = d.snapshot().pos[0];
+    assert!((p - DVec2::new(2.0, l - 0.25)).length() < 1e-12, "{p}");
+}
+
+/// Two overlapping small disks relax as d - s(t) = (d - s0) exp(-2 t / d^2).
+fn two_disk_error(stepper: Box<dyn Stepper>, dt: f64) -> f64 {
+    let l = 5.0;
+    let s0 = 0.6;
+    let p = Particles {
+        pos: vec![DVec2::new(2.0, 0.5 * l), DVec2::new(2.0 + s0, 0.5 * l)],
+        diameter: vec![1.0, 1.0],
+        species: vec![Species::Small; 2],
+        id: vec![0, 1],
+    };
+    let mut d = ShearDriver::new(
+        p,
+        LeesEdwardsBox::new(l, 0.0),
+        ShearParams::new(0.0).dt(dt),
+        Box::new(BruteForce::new(Harmonic::default())),
+        stepper,
+    )
+    .unwrap();
+    let t_end = 1.0;
+    d.run_steps((t_end / dt).round() as u64, 0, &mut NoObserver)
+        .unwrap();
+    let q = d.snapshot();
+    let s = (q.pos[1] - q.pos[0]).length();
+    let exact = 1.0 - (1.0 - s0) * (-2.0 * t_end).exp();
+    (s - exact).abs()
+}
+
+#[test]
+fn two_disks_relax_with_the_expected_orders() {
+    for (name, order) in [("euler", 1.0), ("heun", 2.0)] {
+        let dts = [0.1, 0.05, 0.025, 0.0125];
+        let errs: Vec<f64> = dts
+            .iter()
+            .map(|&dt| two_disk_error(jam_integrate::stepper_by_name(name).unwrap(), dt))
+            .collect();
+        // Least-squares slope of log(err) against log(dt).
+        let xs: Vec<f64> = dts.iter().map(|d| d.ln()).collect();
+        let ys: Vec<f64> = errs.iter().map(|e| e.ln()).collect();
+        let (mx, my) = (xs.iter().sum::<f64>() / 4.0, ys.iter().sum::<f64>() / 4.0);
+        let slope = xs
+            .iter()
+            .zip(&ys)
+            .map(|(x, y)| (x - mx) * (y - my))
+            .sum::<f64>()
+            / xs.iter().map(|x| (x - mx).powi(2)).sum::<f64>();
+        assert!(
+            (slope - order).abs() < 0.15,
+            "{name}: slope {slope}, errors {errs:?}"
+        );
+    }
+}
+
+#[test]
+fn strain_is_bookkept_from_the_step_count() {
+    let (p, bx) = Bidisperse::new(16, 0.3).seed(1).build().unwrap();
+    let rate = 1e-4;
+    let mut d = driver(p, bx, ShearParams::new(rate), Box::new(Euler::new()));
+    // Jump to just before step 10^7 and take the last steps for real.
+    d.step = 10_000_000 - 100;
+    d.run_steps(100, 0, &mut NoObserver).unwrap();
+    assert_eq!(d.step, 10_000_000);
+    let exact = 200.0; // 1e-4 * 0.2 * 1e7
+    assert!(
+        (d.strain() - exact).abs() <= 4.0 * f64::EPSILON * exact,
+        "{}",
+        d.strain()
+    );
+    // Accumulating instead would drift: the bookkeeping must not.
+    let mut acc = 0.0f64;
+    for _ in 0..10_000_000u64 {
+        acc += rate * 0.2;
+    }
+    assert!((acc - exact).abs() > (d.strain() - exact).abs());
+    // The offset follows the strain exactly.
+    assert_eq!(
+        d.current_box().lees_edwards_offset(),
+        jam_core::offset_for_strain(d.length, d.strain())
+    );
+    assert_eq!(d.steps_to_strain(200.3).unwrap(), 15_000);
+}
+
+#[test]
+fn steady_shear_has_finite_bounded_energy() {
+    let (p, bx) = Bidisperse::new(1024, 0.8433).seed(5).build().unwrap();
+    let mut d = driver(p, bx, ShearParams::new(1e-3), Box::new(Heun::new()));
+    let mut energies = Vec::new();
+    let mut obs = |f: &Frame<'_>| -> Result<(), ObserverError> {
+        energies.push(f.sums.energy / f.particles.len() as f64);
+        Ok(())
+    };
+    struct E<'a, F>(&'a mut F);
+    impl<F: FnMut(&Frame<'_>) -> Result<(), ObserverError>> jam_integrate::Observer for E<'_, F> {
+        fn request(&self) -> Request {
+            Request {
+                energy: true,
+                ..Request::FORCES
+            }
+        }
+        fn observe(&mut self, f: &Frame<'_>) -> Result<(), ObserverError> {
+            (self.0)(f)
+        }
+    }
+    d.run_to_strain(3.0, 500, &mut E(&mut obs)).unwrap();
+    assert_eq!(energies.len(), 30);
+    for (k, e) in energies.iter().enumerate().skip(5) {
+        assert!(
+            e.is_finite() && *e > 1e-6 && *e < 1e-2,
+            "sample {k}: E = {e}"
+        );
+    }
+    assert!(d.rebuilds() > 10);
+}
+
+#[test]
+fn instability_is_detected_before_any_nan() {
+    for name in ["euler", "heun"] {
+        let (p, bx) = Bidisperse::new(256, 0.9).seed(2).build().unwrap();
+        let mut d = driver(
+            p,
+            bx,
+            ShearParams::new(1e-3).dt(2.5),
+            jam_integrate::stepper_by_name(name).unwrap(),
+        );
+        let err = d.run_steps(10_000, 0, &mut NoObserver).unwrap_err();
+        let msg = err.to_string();
+        assert!(matches!(err, RunError::Unstable { .. }), "{name}: {msg}");
+        assert!(msg.contains("smaller dt") && msg.contains("step "), "{msg}");
+        assert!(d.particles.pos.iter().all(|p| p.is_finite()));
+    }
+}
+
+#[test]
+fn bad_parameters_are_rejected() {
+    let (p, bx) = Bidisperse::new(64, 0.8).build().unwrap();
+    for params in [
+        ShearParams::new(f64::NAN),
+        ShearParams::new(1e-3).dt(0.0),
+        ShearParams::new(1e-3).dt(-0.1),
+        ShearParams::new(1e-3).dt(f64::INFINITY),
+    ] {
+        let r = ShearDriver::new(
+            p.clone(),
+            bx,
+            params,
+            Box::new(BruteForce::new(Harmonic::default())),
+            Box::new(Euler::new()),
+        );
+        assert!(matches!(r, Err(RunError::InvalidParameter { .. })));
+    }
+    let d = driver(p, bx, ShearParams::new(0.0), Box::new(Euler::new()));
+    assert!(d.steps_to_strain(1.0).is_err());
+}
+
+/// The fast path stays equal to the brute force over a long sheared run
+/// (many rebuilds, strain wraps).
+#[test]
+fn verlet_list_stays_exact_over_a_long_run() {
+    let (p, bx) = Bidisperse::new(256, 0.8433).seed(9).build().unwrap();
+    let mut d = driver(p, bx, ShearParams::new(2e-2), Box::new(Heun::new()));
+    let mut reference = BruteForce::new(Harmonic::default());
+    let mut checks = 0;
+    let mut check = |f: &Frame<'_>| -> Result<(), ObserverError> {
+        let mut g = vec![DVec2::ZERO; f.particles.len()];
+        reference.compute(f.particles, f.positions, &f.bx, Request::FORCES, &mut g)?;
+        let diff = f
+            .forces
+            .iter()
+            .zip(&g)
+            .map(|(a, b)| (*a - *b).length())
+            .fold(0.0, f64::max);
+        assert!(diff < 1e-12, "strain {}: |F - F_ref| = {diff}", f.strain);
+        checks += 1;
+        Ok(())
+    };
+    d.run_to_strain(2.5, 20, &mut check).unwrap();
+    assert!(
+        checks >= 30 && d.rebuilds() > 20,
+        "{checks} checks, {} rebuilds",
+        d.rebuilds()
+    );
+}
+
+/// 1, 2 and 3 threads give the same bits.
+#[test]
+fn trajectories_do_not_depend_on_thread_count() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let (p, bx) = Bidisperse::new(3000, 0.8433).seed(4).build().unwrap();
+            let mut d = driver(p, bx, ShearParams::new(1e-3), Box::new(Heun::new()));
+            d.run_steps(2000, 0, &mut NoObserver).unwrap();
+            d.snapshot()
+        })
+    };
+    let one = run(1);
+    assert_eq!(one, run(2));
+    assert_eq!(one, run(3));
+}
