@@ -1,1 +1,344 @@
-fn main() {}
+//! `jam`: sheared runs, sweeps, analysis of frames, fits and benchmarks.
+//!
+//! Every error is one line on stderr and a non-zero exit (2 for bad usage,
+//! 1 for everything else); see `docs/cli.md`.
+
+mod analyze;
+mod bench;
+mod files;
+mod fitcmd;
+mod fitting;
+mod plots;
+mod run;
+mod sweep;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(
+    name = "jam",
+    version,
+    about = "Athermal shear-driven jamming of frictionless disks in 2D"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// One sheared run: statics, correlations, fits, plots, checkpoints.
+    Run(RunArgs),
+    /// A chain of runs from the largest rate to the smallest, then power-law fits.
+    Sweep(SweepArgs),
+    /// Statics (and correlations) of extended-XYZ frames.
+    Analyze(AnalyzeCli),
+    /// Fit a correlation function from a CSV file.
+    Fit(FitCli),
+    /// Time steps in a sheared steady state and print one JSON line.
+    Bench(BenchCli),
+}
+
+/// The physics and measurement parameters shared by run and sweep.
+#[derive(Args, Clone)]
+struct Physics {
+    /// Number of particles.
+    #[arg(long, default_value_t = 4096)]
+    n: usize,
+    /// Big-to-small diameter ratio.
+    #[arg(long, default_value_t = 1.4)]
+    ratio: f64,
+    /// Time step (units of t0).
+    #[arg(long, default_value_t = 0.2)]
+    dt: f64,
+    /// Integrator: euler or heun.
+    #[arg(long, default_value = "heun")]
+    integrator: String,
+    /// Seed of the random start.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Transient before sampling (strain units; time units at zero rate).
+    #[arg(long, default_value_t = 1.0)]
+    transient: f64,
+    /// Total strain of the run, transient included.
+    #[arg(long, default_value_t = 10.0)]
+    strain: f64,
+    /// Strain between samples of the statics.
+    #[arg(long, default_value_t = 0.01)]
+    sample_every: f64,
+    /// Strain between correlation frames.
+    #[arg(long, default_value_t = 0.1)]
+    corr_every: f64,
+    /// Strain between frames written to frames.xyz (0: none).
+    #[arg(long, default_value_t = 0.0)]
+    frames_every: f64,
+    /// Strain between checkpoints.
+    #[arg(long, default_value_t = 0.5)]
+    checkpoint_every: f64,
+    /// Largest box side of the correlation grid.
+    #[arg(long, default_value_t = 0.5)]
+    grid_h: f64,
+    /// Window centres per side (m x m windows).
+    #[arg(long, default_value_t = 16)]
+    centres: usize,
+    /// Neighbour-list skin.
+    #[arg(long, default_value_t = 0.3)]
+    skin: f64,
+    /// Start from the last frame of this extended-XYZ file.
+    #[arg(long)]
+    from: Option<PathBuf>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Args)]
+struct RunArgs {
+    #[command(flatten)]
+    physics: Physics,
+    /// Packing fraction.
+    #[arg(long, default_value_t = 0.8433)]
+    phi: f64,
+    /// Shear rate gammadot.
+    #[arg(long, default_value_t = 1e-3, allow_hyphen_values = true)]
+    rate: f64,
+    /// Output directory (default: runs/run-<unix time>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Continue the run in this directory from its checkpoint.
+    #[arg(long, conflicts_with = "out")]
+    resume: Option<PathBuf>,
+    /// Stop with a checkpoint after this many steps (for tests of resuming).
+    #[arg(long, hide = true)]
+    stop_after: Option<u64>,
+}
+
+#[derive(Args)]
+struct SweepArgs {
+    #[command(flatten)]
+    physics: Physics,
+    /// Packing fractions, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "0.8433")]
+    phis: Vec<f64>,
+    /// Shear rates, comma separated (run from the largest to the smallest).
+    #[arg(long, value_delimiter = ',', required = true)]
+    rates: Vec<f64>,
+    /// Output directory of the sweep.
+    #[arg(long, default_value = "sweep")]
+    out: PathBuf,
+}
+
+#[derive(Args)]
+struct AnalyzeCli {
+    /// Extended-XYZ files (every frame is analysed).
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+    /// Print a JSON array instead of CSV.
+    #[arg(long)]
+    json: bool,
+    /// Pooled line correlations of frames with velocities (corr.csv).
+    #[arg(long)]
+    corr: bool,
+    /// Pooled window correlations of frames with velocities (windows.csv).
+    #[arg(long)]
+    windows: bool,
+    /// Largest box side of the correlation grid.
+    #[arg(long, default_value_t = 0.5)]
+    grid_h: f64,
+    /// Window centres per side.
+    #[arg(long, default_value_t = 16)]
+    centres: usize,
+    /// Directory for corr.csv and windows.csv (default: current directory).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct FitCli {
+    /// CSV with a column x, the value column and optionally sigma.
+    file: PathBuf,
+    /// Value column.
+    #[arg(long, default_value = "g")]
+    column: String,
+    /// Box side L.
+    #[arg(long = "L")]
+    l: f64,
+    /// exp2, exp1 or auto (the paper's protocol).
+    #[arg(long, default_value = "auto")]
+    model: String,
+    /// Fit range LO:HI (default 2:L/2).
+    #[arg(long)]
+    range: Option<String>,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args)]
+struct BenchCli {
+    /// Number of particles.
+    #[arg(long, default_value_t = 65536)]
+    n: usize,
+    /// euler or heun.
+    #[arg(long, default_value = "euler")]
+    integrator: String,
+    /// Threads.
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+    /// Timed steps.
+    #[arg(long, default_value_t = 2000)]
+    steps: u64,
+    /// Shear rate.
+    #[arg(long, default_value_t = 1e-4)]
+    rate: f64,
+    /// Neighbour-list skin.
+    #[arg(long, default_value_t = 0.3)]
+    skin: f64,
+    /// Load the sheared state from this extended-XYZ file.
+    #[arg(long)]
+    from: Option<PathBuf>,
+}
+
+fn config(p: &Physics, phi: f64, rate: f64) -> run::RunConfig {
+    run::RunConfig {
+        n: p.n,
+        phi,
+        ratio: p.ratio,
+        rate,
+        dt: p.dt,
+        integrator: p.integrator.clone(),
+        seed: p.seed,
+        transient: p.transient,
+        strain: p.strain,
+        sample_every: p.sample_every,
+        corr_every: p.corr_every,
+        frames_every: p.frames_every,
+        checkpoint_every: p.checkpoint_every,
+        grid_h: p.grid_h,
+        centres: p.centres,
+        skin: p.skin,
+        from: p.from.as_ref().map(|f| f.display().to_string()),
+    }
+}
+
+fn with_threads<T>(
+    threads: Option<usize>,
+    f: impl FnOnce() -> Result<T, String> + Send,
+) -> Result<T, String>
+where
+    T: Send,
+{
+    match threads {
+        Some(0) => Err("--threads must be at least 1".into()),
+        Some(t) => rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build()
+            .map_err(|e| format!("cannot start {t} threads: {e}"))?
+            .install(f),
+        None => f(),
+    }
+}
+
+fn pretty(v: &serde_json::Value) -> String {
+    serde_json::to_string_pretty(v).unwrap_or_default()
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let result: Result<String, String> = match cli.command {
+        Command::Run(a) => {
+            let out = a.resume.clone().or(a.out.clone()).unwrap_or_else(|| {
+                let t = std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .map(|d| d.as_secs())
+                    .unwrap_or(0);
+                PathBuf::from(format!("runs/run-{t}"))
+            });
+            let opts = run::RunOptions {
+                out: out.clone(),
+                quiet: a.physics.quiet,
+                stop_after: a.stop_after,
+            };
+            let cfg = config(&a.physics, a.phi, a.rate);
+            with_threads(a.physics.threads, || {
+                if a.resume.is_some() {
+                    run::resume(&opts)
+                } else {
+                    run::start(cfg, &opts)
+                }
+            })
+            .map(|s| format!("{}\nresults in {}", pretty(&s), out.display()))
+        }
+        Command::Sweep(a) => {
+            let cfg = config(&a.physics, a.phis[0], a.rates[0]);
+            with_threads(a.physics.threads, || {
+                sweep::sweep(&cfg, &a.phis, &a.rates, &a.out, a.physics.quiet)
+            })
+            .map(|s| format!("{}\nresults in {}", pretty(&s), a.out.display()))
+        }
+        Command::Analyze(a) => analyze::analyze(&analyze::AnalyzeArgs {
+            files: a.files,
+            json: a.json,
+            corr: a.corr,
+            windows: a.windows,
+            grid_h: a.grid_h,
+            centres: a.centres,
+            out: a.out,
+        }),
+        Command::Fit(a) => {
+            let range = match a.range.as_deref().map(parse_range).transpose() {
+                Ok(r) => r,
+                Err(e) => return fail(&e),
+            };
+            fitcmd::fit_file(&a.file, &a.column, a.l, &a.model, range)
+                .map(|v| if a.json { v.to_string() } else { pretty(&v) })
+        }
+        Command::Bench(a) => bench::run_bench(&bench::BenchArgs {
+            n: a.n,
+            integrator: a.integrator,
+            threads: a.threads,
+            steps: a.steps,
+            rate: a.rate,
+            from: a.from,
+            skin: a.skin,
+        })
+        .map(|v| v.to_string()),
+    };
+    match result {
+        Ok(text) => {
+            println!("{text}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => fail(&e),
+    }
+}
+
+fn parse_range(s: &str) -> Result<(f64, f64), String> {
+    let (lo, hi) = s
+        .split_once(':')
+        .ok_or_else(|| format!("--range must be LO:HI, got {s}"))?;
+    let p = |v: &str| {
+        v.trim()
+            .parse::<f64>()
+            .map_err(|_| format!("--range must be LO:HI with numbers, got {s}"))
+    };
+    Ok((p(lo)?, p(hi)?))
+}
+
+fn fail(e: &str) -> ExitCode {
+    eprintln!("jam: {}", e.lines().next().unwrap_or(e));
+    ExitCode::FAILURE
+}

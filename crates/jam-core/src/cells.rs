@@ -41,8 +41,34 @@ impl CellGrid {
     }
 
     /// Index the positions `pos` (any images) of the box `bx`, with cells no
-    /// smaller than `min_cell_size`.
+    /// smaller than `min_cell_size`. Within a cell, particles keep their
+    /// order in `pos`.
     pub fn rebuild(&mut self, pos: &[DVec2], bx: &LeesEdwardsBox, min_cell_size: f64) {
+        self.rebuild_ordered(pos, None, bx, min_cell_size);
+    }
+
+    /// As [`rebuild`](Self::rebuild), but within a cell particles are ordered
+    /// by `ids` (a permutation of `0..N`), so that [`cell_order`](Self::cell_order)
+    /// depends on the positions and ids only, not on the memory order: a run
+    /// restarted from a checkpoint (written in id order) then sorts into
+    /// exactly the order of the run that was never interrupted.
+    pub fn rebuild_with_ids(
+        &mut self,
+        pos: &[DVec2],
+        ids: &[u32],
+        bx: &LeesEdwardsBox,
+        min_cell_size: f64,
+    ) {
+        self.rebuild_ordered(pos, Some(ids), bx, min_cell_size);
+    }
+
+    fn rebuild_ordered(
+        &mut self,
+        pos: &[DVec2],
+        ids: Option<&[u32]>,
+        bx: &LeesEdwardsBox,
+        min_cell_size: f64,
+    ) {
         self.length = bx.length;
         self.offset = bx.lees_edwards_offset();
         let n = (bx.length / (min_cell_size * (1.0 + CELL_SLACK))).floor();
@@ -74,10 +100,27 @@ impl CellGrid {
         self.cell_particles.clear();
         self.cell_particles.resize(pos.len(), 0);
         let mut fill: Vec<u32> = self.cell_start[..n_cells].to_vec();
-        for (i, &c) in self.cell_of.iter().enumerate() {
-            let slot = &mut fill[c as usize];
+        let mut place = |i: usize| {
+            let slot = &mut fill[self.cell_of[i] as usize];
             self.cell_particles[*slot as usize] = i as u32;
             *slot += 1;
+        };
+        match ids {
+            Some(ids) if ids.len() == pos.len() => {
+                // Visit particles in id order (ids outside 0..N fall back to memory order).
+                let mut by_id = vec![u32::MAX; pos.len()];
+                for (i, &id) in ids.iter().enumerate() {
+                    if let Some(slot) = by_id.get_mut(id as usize) {
+                        *slot = i as u32;
+                    }
+                }
+                if by_id.iter().all(|&i| i != u32::MAX) {
+                    by_id.iter().for_each(|&i| place(i as usize));
+                } else {
+                    (0..pos.len()).for_each(&mut place);
+                }
+            }
+            _ => (0..pos.len()).for_each(&mut place),
         }
     }
 

@@ -357,6 +357,27 @@ impl ShearDriver {
         self.stepper.name()
     }
 
+    /// Largest nonaffine displacement of the last step (it sizes the
+    /// neighbour-list look-ahead, so a checkpoint must keep it for a
+    /// bit-exact restart).
+    pub fn last_displacement(&self) -> f64 {
+        self.last_displacement
+    }
+
+    /// Restore the value of [`last_displacement`](Self::last_displacement)
+    /// from a checkpoint.
+    pub fn set_last_displacement(&mut self, d: f64) {
+        self.last_displacement = d;
+    }
+
+    /// Make the force field rebuild its neighbour structures at the next
+    /// step. Runs that checkpoint call this at every checkpoint, so that a
+    /// run restarted from the checkpoint (which necessarily rebuilds) follows
+    /// the same bits as one that was never interrupted.
+    pub fn rebuild_barrier(&mut self) {
+        self.field.invalidate();
+    }
+
     /// Neighbour rebuilds so far.
     pub fn rebuilds(&self) -> u64 {
         self.field.rebuilds()

@@ -1,0 +1,138 @@
+//! `jam analyze`: statics of frames written by jam or other programs, and
+//! pooled correlations of frames with velocities.
+
+use std::path::{Path, PathBuf};
+
+use glam::DVec2;
+use jam_core::{CellGridForces, ForceField, Harmonic, LeesEdwardsBox, XyzFrame, read_frames};
+use jam_corr::{
+    Centres, GridSpec, LineAccumulator, LineCorrelator, WindowAccumulator, WindowCorrelator,
+    WindowSpec,
+};
+use jam_observables::{STATICS_REQUEST, Statics};
+use serde_json::{Value, json};
+
+use crate::files::write_atomic;
+
+/// Options of `jam analyze`.
+pub struct AnalyzeArgs {
+    /// Input files.
+    pub files: Vec<PathBuf>,
+    /// JSON instead of CSV.
+    pub json: bool,
+    /// Line correlations.
+    pub corr: bool,
+    /// Window correlations.
+    pub windows: bool,
+    /// Grid box side.
+    pub grid_h: f64,
+    /// Window centres per side.
+    pub centres: usize,
+    /// Output directory for corr.csv / windows.csv.
+    pub out: Option<PathBuf>,
+}
+
+const COLUMNS: [&str; 11] = [
+    "file", "frame", "E", "p", "P_xx", "P_yy", "P_xy", "sigma", "z", "z_nr", "rattlers",
+];
+
+fn statics_of(frame: &XyzFrame) -> Result<(Statics, Vec<DVec2>), String> {
+    let p = &frame.particles;
+    p.validate().map_err(|e| e.to_string())?;
+    let bx = LeesEdwardsBox::new(frame.length, frame.strain);
+    let mut forces = vec![DVec2::ZERO; p.len()];
+    let sums = CellGridForces::new(Harmonic::default())
+        .compute(p, &p.pos, &bx, STATICS_REQUEST, &mut forces)
+        .map_err(|e| e.to_string())?;
+    Ok((
+        Statics::from_sums(&sums, p.len(), bx.area()).map_err(|e| e.to_string())?,
+        forces,
+    ))
+}
+
+/// Run the analysis, printing the statics table to stdout.
+pub fn analyze(args: &AnalyzeArgs) -> Result<String, String> {
+    let mut rows: Vec<Value> = Vec::new();
+    let mut line_acc = LineAccumulator::new();
+    let mut win_acc = WindowAccumulator::new();
+    let mut line = LineCorrelator::new(GridSpec::with_h_max(args.grid_h));
+    let mut win = WindowCorrelator::new(WindowSpec {
+        dr: 1.0,
+        centres: Centres::Grid(args.centres),
+    })
+    .map_err(|e| e.to_string())?;
+    let mut with_velocity = 0usize;
+    for path in &args.files {
+        let file = std::fs::File::open(path)
+            .map_err(|e| format!("cannot open {}: {e}", path.display()))?;
+        let frames = read_frames(std::io::BufReader::new(file))
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        if frames.is_empty() {
+            return Err(format!("{} holds no frame", path.display()));
+        }
+        for (k, frame) in frames.iter().enumerate() {
+            let (s, _) =
+                statics_of(frame).map_err(|e| format!("{} frame {k}: {e}", path.display()))?;
+            rows.push(json!({
+                "file": path.display().to_string(), "frame": k,
+                "E": s.energy, "p": s.pressure,
+                "P_xx": s.pressure_tensor[0][0], "P_yy": s.pressure_tensor[1][1], "P_xy": s.pressure_tensor[0][1],
+                "sigma": s.shear_stress, "z": s.z, "z_nr": s.z_nr, "rattlers": s.rattlers,
+            }));
+            if (args.corr || args.windows)
+                && let Some(v) = &frame.velocity
+            {
+                let bx = LeesEdwardsBox::new(frame.length, frame.strain);
+                let dv: Vec<DVec2> = frame
+                    .particles
+                    .pos
+                    .iter()
+                    .zip(v)
+                    .map(|(p, v)| *v - bx.affine_velocity(frame.shear_rate, bx.wrap(*p).y))
+                    .collect();
+                if args.corr {
+                    line.add_frame(&mut line_acc, &frame.particles.pos, &dv, &bx)
+                        .map_err(|e| e.to_string())?;
+                }
+                if args.windows {
+                    win.add_frame(&mut win_acc, &frame.particles.pos, &dv, &bx)
+                        .map_err(|e| e.to_string())?;
+                }
+                with_velocity += 1;
+            }
+        }
+    }
+    if args.corr || args.windows {
+        if with_velocity == 0 {
+            return Err("--corr/--windows need frames with velocities (a velo column)".into());
+        }
+        let out = args.out.clone().unwrap_or_else(|| PathBuf::from("."));
+        std::fs::create_dir_all(&out)
+            .map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+        if args.corr {
+            let r = line_acc.result().map_err(|e| e.to_string())?;
+            write_atomic(&Path::new(&out).join("corr.csv"), |w| r.to_csv(w))?;
+        }
+        if args.windows {
+            let r = win_acc.result().map_err(|e| e.to_string())?;
+            write_atomic(&Path::new(&out).join("windows.csv"), |w| r.to_csv(w))?;
+        }
+    }
+    if args.json {
+        return serde_json::to_string_pretty(&Value::Array(rows)).map_err(|e| e.to_string());
+    }
+    let mut out = COLUMNS.join(",");
+    out.push('\n');
+    for r in &rows {
+        let cells: Vec<String> = COLUMNS
+            .iter()
+            .map(|c| match &r[*c] {
+                Value::String(s) => s.clone(),
+                v => v.to_string(),
+            })
+            .collect();
+        out.push_str(&cells.join(","));
+        out.push('\n');
+    }
+    Ok(out)
+}

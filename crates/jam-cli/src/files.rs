@@ -1,0 +1,91 @@
+//! File helpers: atomic writes, the run-directory lock, CSV of statics.
+
+use std::fs::{self, File, OpenOptions};
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// Write `contents` to `path` atomically: a temporary file in the same
+/// directory, flushed to disk, then renamed over `path`. A failure leaves
+/// the previous file as it was.
+pub fn write_atomic(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), String> {
+    let tmp = path.with_extension(format!(
+        "{}.tmp",
+        path.extension().and_then(|e| e.to_str()).unwrap_or("")
+    ));
+    let result = (|| -> std::io::Result<()> {
+        let file = File::create(&tmp)?;
+        let mut w = BufWriter::new(file);
+        write(&mut w)?;
+        let file = w.into_inner().map_err(|e| e.into_error())?;
+        file.sync_all()?;
+        fs::rename(&tmp, path)?;
+        Ok(())
+    })();
+    result.map_err(|e| {
+        let _ = fs::remove_file(&tmp);
+        format!("cannot write {}: {e}", path.display())
+    })
+}
+
+/// Write a JSON value atomically, pretty-printed.
+pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<(), String> {
+    write_atomic(path, |w| {
+        serde_json::to_writer_pretty(&mut *w, value).map_err(std::io::Error::other)?;
+        writeln!(w)
+    })
+}
+
+/// Read a JSON file.
+pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, String> {
+    let text =
+        fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    serde_json::from_str(&text)
+        .map_err(|e| format!("{} is not a valid jam file: {e}", path.display()))
+}
+
+/// A lock on a run directory: `DIR/.lock` holding the owner's PID, removed on drop.
+pub struct DirLock {
+    path: PathBuf,
+}
+
+impl DirLock {
+    /// Take the lock, or explain who holds it. A lock left by a process that
+    /// no longer exists (killed) is taken over.
+    pub fn acquire(dir: &Path) -> Result<Self, String> {
+        let path = dir.join(".lock");
+        for _ in 0..2 {
+            match OpenOptions::new().write(true).create_new(true).open(&path) {
+                Ok(mut f) => {
+                    let _ = writeln!(f, "{}", std::process::id());
+                    let _ = f.sync_all();
+                    return Ok(Self { path });
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    let owner = fs::read_to_string(&path).unwrap_or_default();
+                    let pid: Option<u32> = owner.trim().parse().ok();
+                    let alive = pid.is_some_and(|p| Path::new(&format!("/proc/{p}")).exists());
+                    if alive {
+                        return Err(format!(
+                            "{} is in use by another jam process (pid {}); wait for it or choose another --out",
+                            dir.display(),
+                            owner.trim()
+                        ));
+                    }
+                    // Stale lock from a killed process.
+                    let _ = fs::remove_file(&path);
+                }
+                Err(e) => return Err(format!("cannot lock {}: {e}", dir.display())),
+            }
+        }
+        Err(format!("cannot lock {}", dir.display()))
+    }
+}
+
+impl Drop for DirLock {
+    fn drop(&mut self) {
+        let _ = fs::remove_file(&self.path);
+    }
+}

@@ -1,0 +1,193 @@
+//! Fits of g(x) for runs and sweeps, with jackknife errors over blocks of frames.
+
+use jam_corr::{LineAccumulator, LineCorrelations};
+use jam_fit::{
+    Exp1Params, Exp2Params, FitError, FitReport, ModelChoice, ProtocolOutcome, exp1_model,
+    exp2_model, fit_exp1, fit_exp2, fit_protocol, jackknife_error,
+};
+use serde_json::{Value, json};
+
+/// The fit of one run: JSON for `fit.json`, the summary entries, and the
+/// fitted curve for plots.
+pub struct RunFit {
+    /// Everything, for `fit.json`.
+    pub json: Value,
+    /// The entries of `summary.json`'s `fit`.
+    pub summary: Value,
+    /// The fitted model at the data's x (None when no fit was possible).
+    pub curve: Option<Vec<(f64, f64)>>,
+}
+
+/// The points of g usable for a fit: finite values at `x > 0`.
+pub fn fit_points(line: &LineCorrelations) -> (Vec<f64>, Vec<f64>) {
+    line.x
+        .iter()
+        .zip(&line.g)
+        .filter(|(x, g)| **x > 0.0 && g.is_finite())
+        .map(|(x, g)| (*x, *g))
+        .unzip()
+}
+
+fn report_json<P: jam_fit::FitParams>(r: &FitReport<P>) -> Value {
+    let names = P::NAMES;
+    let params: serde_json::Map<String, Value> = names
+        .iter()
+        .zip(r.params.to_vec())
+        .map(|(k, v)| (k.to_string(), json!(v)))
+        .collect();
+    let stderr: serde_json::Map<String, Value> = names
+        .iter()
+        .zip(r.stderr.to_vec())
+        .map(|(k, v)| {
+            (
+                k.to_string(),
+                json!(if v.is_finite() { Some(v) } else { None }),
+            )
+        })
+        .collect();
+    json!({
+        "params": params,
+        "stderr": stderr,
+        "status": status_json(&r.status),
+        "chi2_per_dof": r.chi2_per_dof,
+        "dof": r.dof,
+        "n_points": r.n_points,
+        "range": [r.range.0, r.range.1],
+        "iterations": r.iterations,
+        "converged": r.converged,
+        "error_source": format!("{:?}", r.error_source),
+        "residual_autocorrelation_time": r.residual_autocorrelation_time,
+    })
+}
+
+/// `"ok"` or the reasons the fit is ill-determined.
+pub fn status_json(s: &jam_fit::FitStatus) -> Value {
+    if s.is_ok() {
+        json!("ok")
+    } else {
+        json!(
+            s.reasons()
+                .iter()
+                .map(|r| format!("{r:?}"))
+                .collect::<Vec<_>>()
+                .join("; ")
+        )
+    }
+}
+
+/// JSON of a protocol outcome (for `jam fit --model auto` and runs).
+pub fn outcome_json(o: &ProtocolOutcome) -> Value {
+    let (model, why) = match &o.choice {
+        ModelChoice::Exp2 => ("exp2", Value::Null),
+        ModelChoice::Exp1 { reasons, cutoff } => (
+            "exp1",
+            json!({
+                "exp2_rejected_because": reasons.iter().map(|r| format!("{r:?}")).collect::<Vec<_>>(),
+                "exp1_range": format!("{cutoff:?}"),
+            }),
+        ),
+    };
+    json!({
+        "model": model,
+        "why": why,
+        "exp2": report_json(&o.exp2),
+        "exp1": o.exp1.as_ref().map(report_json),
+    })
+}
+
+enum Chosen {
+    Exp2(FitReport<Exp2Params>),
+    Exp1(FitReport<Exp1Params>),
+}
+
+/// Fit the pooled g with the paper's protocol and estimate the errors of the
+/// fitted quantities by a jackknife over the blocks of frames.
+pub fn fit_with_jackknife(line: &LineCorrelations, blocks: &[LineAccumulator], l: f64) -> RunFit {
+    let (x, g) = fit_points(line);
+    let outcome = match fit_protocol(&x, &g, None, l) {
+        Ok(o) => o,
+        Err(e) => {
+            let msg = e.to_string();
+            return RunFit {
+                json: json!({ "error_message": msg }),
+                summary: json!({ "model": Value::Null, "error_message": msg }),
+                curve: None,
+            };
+        }
+    };
+    let chosen = match (&outcome.choice, &outcome.exp1) {
+        (ModelChoice::Exp1 { .. }, Some(r)) => Chosen::Exp1(r.clone()),
+        _ => Chosen::Exp2(outcome.exp2.clone()),
+    };
+    // Jackknife: refit each leave-one-block-out g with the chosen model and range.
+    let loo = LineAccumulator::leave_one_out(blocks).unwrap_or_default();
+    let mut samples: Vec<Vec<f64>> = Vec::new();
+    for acc in &loo {
+        let Ok(res) = acc.result() else { continue };
+        let (xj, gj) = fit_points(&res);
+        let v: Result<Vec<f64>, FitError> = match &chosen {
+            Chosen::Exp2(r) => fit_exp2(&xj, &gj, None, l, Some(r.range)).map(|f| {
+                vec![
+                    f.params.a,
+                    f.params.xi,
+                    f.params.b,
+                    f.params.ell,
+                    f.params.b / f.params.a,
+                ]
+            }),
+            Chosen::Exp1(r) => fit_exp1(&xj, &gj, None, l, Some(r.range))
+                .map(|f| vec![f.params.a, f.params.xi, f.params.b_bar]),
+        };
+        if let Ok(v) = v {
+            samples.push(v);
+        }
+    }
+    let jk = |k: usize| -> Option<f64> {
+        if samples.len() < 2 || samples.len() != loo.len() {
+            return None;
+        }
+        let col: Vec<f64> = samples.iter().map(|s| s[k]).collect();
+        jackknife_error(&col).ok().filter(|e| e.is_finite())
+    };
+    let (summary, curve) = match &chosen {
+        Chosen::Exp2(r) => {
+            let p = r.params;
+            let s = json!({
+                "model": "exp2",
+                "status": status_json(&r.status),
+                "A": p.a, "A_error": jk(0),
+                "xi": p.xi, "xi_error": jk(1),
+                "B": p.b, "B_error": jk(2),
+                "ell": p.ell, "ell_error": jk(3),
+                "B_over_A": p.b / p.a, "B_over_A_error": jk(4),
+                "error_source": "jackknife over blocks of frames",
+                "jackknife_blocks": loo.len(),
+                "range": [r.range.0, r.range.1],
+            });
+            (s, x.iter().map(|&x| (x, exp2_model(x, &p, l))).collect())
+        }
+        Chosen::Exp1(r) => {
+            let p = r.params;
+            let s = json!({
+                "model": "exp1",
+                "status": status_json(&r.status),
+                "exp2_status": status_json(&outcome.exp2.status),
+                "A": p.a, "A_error": jk(0),
+                "xi": p.xi, "xi_error": jk(1),
+                "Bbar": p.b_bar, "Bbar_error": jk(2),
+                "ell": Value::Null, "B": Value::Null, "B_over_A": Value::Null,
+                "error_source": "jackknife over blocks of frames",
+                "jackknife_blocks": loo.len(),
+                "range": [r.range.0, r.range.1],
+            });
+            (s, x.iter().map(|&x| (x, exp1_model(x, &p, l))).collect())
+        }
+    };
+    let mut full = outcome_json(&outcome);
+    full["jackknife"] = summary.clone();
+    RunFit {
+        json: full,
+        summary,
+        curve: Some(curve),
+    }
+}

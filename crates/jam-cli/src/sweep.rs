@@ -1,0 +1,202 @@
+//! `jam sweep`: chains of runs from the largest rate to the smallest, each
+//! starting from the previous rate's final configuration, then power-law
+//! fits against the rate. A stopped sweep resumes where it stopped.
+
+use std::path::{Path, PathBuf};
+
+use jam_fit::fit_power;
+use serde_json::{Value, json};
+
+use crate::files::{read_json, write_atomic, write_json};
+use crate::plots::{Series, plot};
+use crate::run::{self, RunConfig, RunOptions};
+
+/// Directory of one run of the sweep.
+pub fn run_dir(out: &Path, phi: f64, rate: f64) -> PathBuf {
+    out.join(format!("phi-{phi}"))
+        .join(format!("rate-{rate:e}"))
+}
+
+/// Run (or resume) the whole sweep.
+pub fn sweep(
+    base: &RunConfig,
+    phis: &[f64],
+    rates: &[f64],
+    out: &Path,
+    quiet: bool,
+) -> Result<Value, String> {
+    if rates.is_empty() || phis.is_empty() {
+        return Err("--rates and --phis need at least one value each".into());
+    }
+    let mut rates = rates.to_vec();
+    rates.sort_by(|a, b| b.abs().total_cmp(&a.abs()));
+    let mut rows = Vec::new();
+    for &phi in phis {
+        let mut from = base.from.clone();
+        for &rate in &rates {
+            let dir = run_dir(out, phi, rate);
+            let opts = RunOptions {
+                out: dir.clone(),
+                quiet,
+                stop_after: None,
+            };
+            let summary: Value = if dir.join("summary.json").exists() {
+                read_json(&dir.join("summary.json"))?
+            } else if dir.join("checkpoint.json").exists() {
+                run::resume(&opts)?
+            } else {
+                let config = RunConfig {
+                    phi,
+                    rate,
+                    from: from.clone(),
+                    ..base.clone()
+                };
+                run::start(config, &opts)?
+            };
+            if !quiet {
+                eprintln!("phi {phi} rate {rate:e}: done ({})", dir.display());
+            }
+            from = Some(dir.join("checkpoint.xyz").display().to_string());
+            rows.push((phi, rate, summary));
+        }
+    }
+    write_outputs(out, &rows)
+}
+
+fn get(v: &Value, path: &[&str]) -> Option<f64> {
+    let mut cur = v;
+    for p in path {
+        cur = cur.get(p)?;
+    }
+    cur.as_f64()
+}
+
+fn write_outputs(out: &Path, rows: &[(f64, f64, Value)]) -> Result<Value, String> {
+    let cols: [(&str, &[&str]); 14] = [
+        ("E", &["E", "mean"]),
+        ("E_err", &["E", "error"]),
+        ("p", &["p", "mean"]),
+        ("p_err", &["p", "error"]),
+        ("sigma", &["sigma", "mean"]),
+        ("sigma_err", &["sigma", "error"]),
+        ("p_over_rate", &["p_over_rate", "mean"]),
+        ("p_over_rate_err", &["p_over_rate", "error"]),
+        ("xi", &["fit", "xi"]),
+        ("xi_err", &["fit", "xi_error"]),
+        ("ell", &["fit", "ell"]),
+        ("ell_err", &["fit", "ell_error"]),
+        ("B_over_A", &["fit", "B_over_A"]),
+        ("B_over_A_err", &["fit", "B_over_A_error"]),
+    ];
+    let mut csv = String::from("phi,rate,model");
+    for (name, _) in &cols {
+        csv.push(',');
+        csv.push_str(name);
+    }
+    csv.push('\n');
+    for (phi, rate, s) in rows {
+        csv.push_str(&format!(
+            "{phi},{rate},{}",
+            s["fit"]["model"].as_str().unwrap_or("none")
+        ));
+        for (_, path) in &cols {
+            csv.push(',');
+            if let Some(v) = get(s, path) {
+                csv.push_str(&v.to_string());
+            }
+        }
+        csv.push('\n');
+    }
+    write_atomic(&out.join("sweep.csv"), |w| w.write_all(csv.as_bytes()))?;
+    // Power laws per phi: quantity against |rate| (and p/rate against xi).
+    let mut fits = Vec::new();
+    let mut phis: Vec<f64> = rows.iter().map(|r| r.0).collect();
+    phis.dedup();
+    for &phi in &phis {
+        let sel: Vec<&(f64, f64, Value)> = rows.iter().filter(|r| r.0 == phi).collect();
+        for (name, val, err, against) in [
+            ("xi", ["fit", "xi"], ["fit", "xi_error"], "rate"),
+            ("ell", ["fit", "ell"], ["fit", "ell_error"], "rate"),
+            (
+                "B_over_A",
+                ["fit", "B_over_A"],
+                ["fit", "B_over_A_error"],
+                "rate",
+            ),
+            (
+                "p_over_rate",
+                ["p_over_rate", "mean"],
+                ["p_over_rate", "error"],
+                "rate",
+            ),
+            (
+                "p_over_rate",
+                ["p_over_rate", "mean"],
+                ["p_over_rate", "error"],
+                "xi",
+            ),
+        ] {
+            let mut x = Vec::new();
+            let mut y = Vec::new();
+            let mut s = Vec::new();
+            for (_, rate, v) in &sel {
+                let xv = if against == "rate" {
+                    Some(rate.abs())
+                } else {
+                    get(v, &["fit", "xi"])
+                };
+                if let (Some(xv), Some(yv)) = (xv, get(v, &val)) {
+                    x.push(xv);
+                    y.push(yv);
+                    s.push(get(v, &err).unwrap_or(f64::NAN));
+                }
+            }
+            let mut order: Vec<usize> = (0..x.len()).collect();
+            order.sort_by(|&a, &b| x[a].total_cmp(&x[b]));
+            let x: Vec<f64> = order.iter().map(|&k| x[k]).collect();
+            let y: Vec<f64> = order.iter().map(|&k| y[k]).collect();
+            let s: Vec<f64> = order.iter().map(|&k| s[k]).collect();
+            let sig = if s.iter().all(|e| e.is_finite() && *e > 0.0) {
+                Some(&s[..])
+            } else {
+                None
+            };
+            let entry = match fit_power(&x, &y, sig) {
+                Ok(r) => {
+                    json!({"phi": phi, "quantity": name, "against": against, "exponent": r.params.a, "exponent_error": r.stderr.a, "prefactor": r.params.c, "points": x.len(), "chi2_per_dof": r.chi2_per_dof})
+                }
+                Err(e) => {
+                    json!({"phi": phi, "quantity": name, "against": against, "error_message": e.to_string(), "points": x.len()})
+                }
+            };
+            if entry.get("exponent").is_some() {
+                let a = entry["exponent"].as_f64().unwrap_or(0.0);
+                let c = entry["prefactor"].as_f64().unwrap_or(1.0);
+                let path = out.join(format!("{name}-vs-{against}-phi-{phi}.svg"));
+                plot(
+                    &path,
+                    &format!("{name} against {against} (phi {phi}), exponent {a:.3}"),
+                    against,
+                    name,
+                    &[
+                        Series {
+                            name,
+                            points: x.iter().copied().zip(y.iter().copied()).collect(),
+                            markers: true,
+                        },
+                        Series {
+                            name: "power-law fit",
+                            points: x.iter().map(|&xv| (xv, c * xv.powf(a))).collect(),
+                            markers: false,
+                        },
+                    ],
+                    true,
+                )?;
+            }
+            fits.push(entry);
+        }
+    }
+    let result = json!({ "runs": rows.iter().map(|(phi, rate, s)| json!({"phi": phi, "rate": rate, "summary": s})).collect::<Vec<_>>(), "power_laws": fits });
+    write_json(&out.join("sweep.json"), &result)?;
+    Ok(json!({ "power_laws": result["power_laws"].clone() }))
+}

@@ -1,0 +1,360 @@
+//! End-to-end tests of the `jam` binary.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn jam() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_jam"))
+}
+
+fn run_ok(args: &[&str]) -> Output {
+    let out = jam().args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "jam {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+const SMALL: [&str; 11] = [
+    "--n",
+    "256",
+    "--strain",
+    "2",
+    "--transient",
+    "0.5",
+    "--quiet",
+    "--checkpoint-every",
+    "0.5",
+    "--centres",
+    "4",
+];
+
+fn small_run(dir: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["run", "--out", dir.to_str().unwrap()];
+    args.extend_from_slice(&SMALL[..11]);
+    args.extend_from_slice(extra);
+    run_ok(&args)
+}
+
+fn csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    (header, rows)
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+#[test]
+fn tiny_run_writes_every_file_with_finite_values() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    small_run(&dir, &["--frames-every", "0.5"]);
+    for f in [
+        "run.json",
+        "summary.json",
+        "timeseries.csv",
+        "corr.csv",
+        "windows.csv",
+        "fit.json",
+        "frames.xyz",
+        "checkpoint.xyz",
+        "checkpoint.json",
+        "g.svg",
+        "gxgy.svg",
+        "windows.svg",
+        "pressure.svg",
+        "energy.svg",
+    ] {
+        assert!(dir.join(f).exists(), "{f} missing");
+    }
+    let (h, rows) = csv(&dir.join("timeseries.csv"));
+    assert_eq!(
+        h.join(","),
+        "step,strain,time,E,p,P_xx,P_yy,P_xy,sigma,z,z_nr,rattlers"
+    );
+    assert_eq!(rows.len(), 150);
+    for r in &rows {
+        for v in r {
+            assert!(v.parse::<f64>().unwrap().is_finite());
+        }
+    }
+    let (h, rows) = csv(&dir.join("corr.csv"));
+    assert_eq!(h.join(","), "x,g_x,g_y,g,c_ne_se,c_se_ne,pairs");
+    assert!(rows.len() > 20);
+    for r in &rows {
+        for v in r {
+            assert!(v.parse::<f64>().unwrap().is_finite(), "corr value {v}");
+        }
+        // The two diagonal correlations add up to g.
+        let (g, a, b): (f64, f64, f64) = (
+            r[3].parse().unwrap(),
+            r[4].parse().unwrap(),
+            r[5].parse().unwrap(),
+        );
+        assert!((a + b - g).abs() < 1e-9);
+    }
+    let (h, rows) = csv(&dir.join("windows.csv"));
+    assert_eq!(h[..4].join(","), "r,c_rot,c_div,c_rot_over_c_div");
+    assert!(!rows.is_empty());
+    let s = json(&dir.join("summary.json"));
+    for k in [
+        "E",
+        "p",
+        "sigma",
+        "z",
+        "z_nr",
+        "p_over_rate",
+        "sigma_over_rate",
+    ] {
+        assert!(s[k]["mean"].as_f64().unwrap().is_finite(), "{k}");
+        assert!(s[k]["error"].as_f64().unwrap() >= 0.0, "{k}");
+    }
+    assert!(s["sigma"]["mean"].as_f64().unwrap() > 0.0);
+    assert!(s["fit"]["model"].is_string());
+    assert!(s["fit"]["xi"].as_f64().unwrap() > 0.0);
+    let r = json(&dir.join("run.json"));
+    assert_eq!(r["config"]["n"], 256);
+    assert!(r["timing"]["particle_steps_per_s"].as_f64().unwrap() > 0.0);
+}
+
+fn same_results(a: &Path, b: &Path) {
+    for f in [
+        "checkpoint.xyz",
+        "summary.json",
+        "corr.csv",
+        "windows.csv",
+        "timeseries.csv",
+        "fit.json",
+    ] {
+        assert_eq!(
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+            "{f} differs"
+        );
+    }
+}
+
+#[test]
+fn resume_after_stop_equals_uninterrupted_bit_for_bit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    small_run(&a, &[]);
+    // Stop at the second checkpoint (step 5000), then resume.
+    let mut args = vec!["run", "--out", b.to_str().unwrap(), "--stop-after", "5000"];
+    args.extend_from_slice(&SMALL[..11]);
+    let out = jam().args(&args).output().unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--resume"));
+    run_ok(&["run", "--resume", b.to_str().unwrap(), "--quiet"]);
+    same_results(&a, &b);
+}
+
+#[test]
+fn resume_after_sigkill_equals_uninterrupted_bit_for_bit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    let args = |dir: &PathBuf| {
+        vec![
+            "run".to_string(),
+            "--out".into(),
+            dir.display().to_string(),
+            "--n".into(),
+            "512".into(),
+            "--strain".into(),
+            "3".into(),
+            "--transient".into(),
+            "0.5".into(),
+            "--quiet".into(),
+            "--checkpoint-every".into(),
+            "0.25".into(),
+            "--centres".into(),
+            "4".into(),
+        ]
+    };
+    run_ok(&args(&a).iter().map(String::as_str).collect::<Vec<_>>());
+    let mut child = jam().args(args(&b)).spawn().unwrap();
+    // Kill once a checkpoint exists, in the middle of the run.
+    let t0 = std::time::Instant::now();
+    while !b.join("checkpoint.json").exists() && t0.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(150));
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    assert!(
+        !b.join("summary.json").exists(),
+        "the run finished before it was killed"
+    );
+    run_ok(&["run", "--resume", b.to_str().unwrap(), "--quiet"]);
+    same_results(&a, &b);
+}
+
+#[test]
+fn analyze_reproduces_the_statics_of_a_written_frame() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    small_run(&dir, &["--frames-every", "0.25"]);
+    let out = run_ok(&[
+        "analyze",
+        dir.join("frames.xyz").to_str().unwrap(),
+        "--json",
+        "--corr",
+        "--out",
+        tmp.path().join("an").to_str().unwrap(),
+    ]);
+    let frames: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let (_, rows) = csv(&dir.join("timeseries.csv"));
+    // Frames every 0.25 strain = 1250 steps; samples every 50 steps after step 2500.
+    let mut matched = 0;
+    for (k, f) in frames.as_array().unwrap().iter().enumerate() {
+        let step = (k as u64 + 1) * 1250;
+        if let Some(r) = rows.iter().find(|r| r[0] == step.to_string()) {
+            for (col, name) in [
+                (3, "E"),
+                (4, "p"),
+                (7, "P_xy"),
+                (8, "sigma"),
+                (9, "z"),
+                (10, "z_nr"),
+            ] {
+                let want: f64 = r[col].parse().unwrap();
+                let got = f[name].as_f64().unwrap();
+                assert!(
+                    (got - want).abs() <= 1e-10 * want.abs().max(1e-8),
+                    "{name} at step {step}: {got} vs {want}"
+                );
+            }
+            matched += 1;
+        }
+    }
+    assert!(matched >= 5, "{matched}");
+    assert!(tmp.path().join("an/corr.csv").exists());
+    let csv_out = run_ok(&["analyze", dir.join("checkpoint.xyz").to_str().unwrap()]);
+    let text = String::from_utf8(csv_out.stdout).unwrap();
+    assert!(text.starts_with("file,frame,E,p,P_xx,P_yy,P_xy,sigma,z,z_nr,rattlers"));
+}
+
+#[test]
+fn fit_reads_the_runs_corr_csv() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    small_run(&dir, &[]);
+    let l = json(&dir.join("checkpoint.json"))["length"]
+        .as_f64()
+        .unwrap();
+    let out = run_ok(&[
+        "fit",
+        dir.join("corr.csv").to_str().unwrap(),
+        "--L",
+        &l.to_string(),
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["params"]["xi"].as_f64().unwrap() > 0.0);
+    assert!(v["stderr"]["A"].is_number() || v["stderr"]["A"].is_null());
+    assert!(v["status"].is_string());
+}
+
+fn fails(args: &[&str], code: i32, needle: &str) {
+    let out = jam().args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(code), "jam {args:?}: {err}");
+    assert!(err.contains(needle), "jam {args:?}: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn errors_give_one_line_and_non_zero_exit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let t = tmp.path();
+    fails(&["run", "--no-such-flag"], 2, "unexpected argument");
+    fails(&["run", "--n", "many"], 2, "invalid value");
+    fails(
+        &["run", "--phi=-1", "--out", t.join("x").to_str().unwrap()],
+        1,
+        "--phi",
+    );
+    fails(
+        &["run", "--dt", "0", "--out", t.join("x").to_str().unwrap()],
+        1,
+        "--dt",
+    );
+    fails(
+        &[
+            "run",
+            "--integrator",
+            "rk4",
+            "--out",
+            t.join("x").to_str().unwrap(),
+        ],
+        1,
+        "integrator",
+    );
+    fails(
+        &[
+            "run",
+            "--transient",
+            "20",
+            "--out",
+            t.join("x").to_str().unwrap(),
+        ],
+        1,
+        "--transient",
+    );
+    fails(
+        &[
+            "run",
+            "--from",
+            "/no/such/file.xyz",
+            "--out",
+            t.join("y").to_str().unwrap(),
+        ],
+        1,
+        "cannot open",
+    );
+    std::fs::write(
+        t.join("bad.xyz"),
+        "3\nLattice=\"5 0 0 0 5 0 0 0 1\" Properties=pos:R:3:radius:R:1\n1 1 0 0.5\n",
+    )
+    .unwrap();
+    fails(
+        &["analyze", t.join("bad.xyz").to_str().unwrap()],
+        1,
+        "line 4",
+    );
+    fails(
+        &["run", "--resume", t.join("nothing").to_str().unwrap()],
+        1,
+        "no checkpoint",
+    );
+    fails(
+        &["fit", t.join("bad.xyz").to_str().unwrap(), "--L", "10"],
+        1,
+        "no column `x`",
+    );
+    std::fs::write(t.join("g.csv"), "x,g\n1,0.5\n2,nan?\n").unwrap();
+    fails(
+        &["fit", t.join("g.csv").to_str().unwrap(), "--L", "10"],
+        1,
+        "not a number",
+    );
+    // An output directory that holds another run is refused, and left intact.
+    let dir = t.join("run");
+    small_run(&dir, &[]);
+    let before = std::fs::read(dir.join("summary.json")).unwrap();
+    fails(
+        &["run", "--out", dir.to_str().unwrap(), "--quiet"],
+        1,
+        "holds another run",
+    );
+    assert_eq!(before, std::fs::read(dir.join("summary.json")).unwrap());
+}
