@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{EDGE_STRAINS, max_diff, net, packing};
+use common::{EDGE_STRAINS, max_diff, net, packing, try_packing};
 use glam::DVec2;
 use jam_core::{
     BruteForce, CellGrid, CellGridForces, ForceField, Harmonic, LeesEdwardsBox, PairLaw, Particles,
@@ -79,7 +79,9 @@ proptest! {
     fn cell_grid_pairs_equal_brute_force(seed in 0u64..10_000, n in 4usize..200, phi in 0.3f64..1.0,
                                          strain_ix in 0usize..7, extra in -1.5f64..1.5, radius_f in 0.3f64..1.0) {
         let strain = EDGE_STRAINS[strain_ix] + if strain_ix == 6 { extra } else { 0.0 };
-        let (p, bx) = packing(n, phi, seed, strain);
+        let built = try_packing(n, phi, seed, strain);
+        prop_assume!(built.is_some(), "box too small for the minimum image");
+        let (p, bx) = built.unwrap();
         let radius = radius_f * 0.5 * bx.length.min(2.8);
         let mut grid = CellGrid::new();
         grid.rebuild(&p.pos, &bx, radius);
@@ -100,7 +102,9 @@ proptest! {
     fn fast_paths_equal_brute_force(seed in 0u64..10_000, n in 6usize..300, phi in 0.5f64..1.0,
                                     strain_ix in 0usize..7, extra in -1.5f64..1.5, skin in 0.0f64..0.6) {
         let strain = EDGE_STRAINS[strain_ix] + if strain_ix == 6 { extra } else { 0.0 };
-        let (p, bx) = packing(n, phi, seed, strain);
+        let built = try_packing(n, phi, seed, strain);
+        prop_assume!(built.is_some(), "box too small for the minimum image");
+        let (p, bx) = built.unwrap();
         let (f0, s0) = brute(&p, &bx);
         let (f1, s1) = by_id(&mut CellGridForces::new(Harmonic::default()), &p, &bx);
         let (f2, s2) = by_id(&mut VerletList::new(Harmonic::default(), skin).unwrap(), &p, &bx);

@@ -6,8 +6,13 @@ use jam_core::{Bidisperse, LeesEdwardsBox, Particles};
 
 /// A random packing with its box at `strain`.
 pub fn packing(n: usize, phi: f64, seed: u64, strain: f64) -> (Particles, LeesEdwardsBox) {
-    let (p, bx) = Bidisperse::new(n, phi).seed(seed).build().unwrap();
-    (p, LeesEdwardsBox::new(bx.length, strain))
+    try_packing(n, phi, seed, strain).unwrap()
+}
+
+/// As [`packing`], or `None` when the box would be too small (`L < 2 d_max`).
+pub fn try_packing(n: usize, phi: f64, seed: u64, strain: f64) -> Option<(Particles, LeesEdwardsBox)> {
+    let (p, bx) = Bidisperse::new(n, phi).seed(seed).build().ok()?;
+    Some((p, LeesEdwardsBox::new(bx.length, strain)))
 }
 
 /// Strains that exercise the Lees–Edwards bookkeeping.
