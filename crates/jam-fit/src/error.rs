@@ -62,8 +62,9 @@ pub enum FitError {
         /// The value passed.
         l: f64,
     },
-    /// The fit range is not a finite interval with `lo < hi`.
-    #[error("fit range ({lo}, {hi}) is invalid: need finite lo < hi")]
+    /// The fit range is not a finite interval with `lo < hi` (for the
+    /// exponential models also inside `[0, L]`).
+    #[error("fit range ({lo}, {hi}) is invalid: need finite lo < hi (within [0, L] for g(x))")]
     InvalidRange {
         /// Lower end passed.
         lo: f64,

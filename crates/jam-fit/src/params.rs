@@ -15,6 +15,8 @@ pub trait FitParams: Copy + Debug + PartialEq {
     fn to_vec(&self) -> Vec<f64>;
     /// Build from values in field order; `None` if `v` has the wrong length.
     fn from_slice(v: &[f64]) -> Option<Self>;
+    /// Build with field `k` (in field order) set to `f(k)`.
+    fn from_fn(f: impl FnMut(usize) -> f64) -> Self;
 }
 
 /// Parameters of the two-exponential model **exp2** (SPEC §6, paper Eqs. 12–13):
@@ -71,6 +73,14 @@ impl FitParams for Exp2Params {
             _ => None,
         }
     }
+    fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
+        Self {
+            a: f(0),
+            xi: f(1),
+            b: f(2),
+            ell: f(3),
+        }
+    }
 }
 
 impl FitParams for Exp1Params {
@@ -82,6 +92,13 @@ impl FitParams for Exp1Params {
         match *v {
             [a, xi, b_bar] => Some(Self { a, xi, b_bar }),
             _ => None,
+        }
+    }
+    fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
+        Self {
+            a: f(0),
+            xi: f(1),
+            b_bar: f(2),
         }
     }
 }
@@ -96,6 +113,9 @@ impl FitParams for PowerParams {
             [c, a] => Some(Self { c, a }),
             _ => None,
         }
+    }
+    fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
+        Self { c: f(0), a: f(1) }
     }
 }
 

@@ -74,14 +74,36 @@ pub enum IllReason {
         /// Box length.
         l: f64,
     },
-    /// An amplitude that must be `>= 0` came out negative (the unconstrained
-    /// optimum lies outside the physical region; the constrained one is on
-    /// its boundary, i.e. the term is absent).
-    NegativeAmplitude {
+    /// An amplitude that must be `>= 0` sits at its bound 0: the
+    /// unconstrained optimum has it negative, so the constrained optimum lies
+    /// on the boundary and the term is absent from the data. Its partner
+    /// decay length is then undetermined (reported with infinite error, value
+    /// from the start-value scan).
+    AmplitudeAtBound {
         /// Parameter name (`"a"` or `"b"`).
         param: &'static str,
-        /// Fitted value.
-        value: f64,
+        /// The (negative) value of the unconstrained optimum.
+        unconstrained: f64,
+    },
+    /// Removing the term of amplitude `param` (for exp2: `b`, i.e. fitting
+    /// `b = 0`) raises chi^2 by only `delta_chi2` (in units of the error
+    /// variance), less than [`crate::MIN_TERM_DELTA_CHI2`]: the term is not
+    /// supported by the data.
+    TermNotSignificant {
+        /// Amplitude of the term (`"b"`).
+        param: &'static str,
+        /// chi^2 without the term minus chi^2 with it, over the error variance.
+        delta_chi2: f64,
+    },
+    /// The chi^2 surface is not quadratic on the scale of the error bars, so
+    /// the covariance errors cannot be trusted: moving by ±2 standard errors
+    /// of `param` along its error-ellipse direction raises chi^2 by `ratio`
+    /// times the quadratic prediction (4), with `ratio` outside `[1/2, 2]`.
+    NonQuadraticChi2 {
+        /// Parameter name.
+        param: &'static str,
+        /// Actual / predicted rise of chi^2 (the one furthest from 1).
+        ratio: f64,
     },
     /// The Jacobian at the optimum is (numerically) singular: some parameter
     /// combination is not constrained by the data at all. Standard errors are
@@ -92,10 +114,19 @@ pub enum IllReason {
 }
 
 impl IllReason {
-    /// `true` for reasons that do not depend on the parameter values or their
-    /// errors (kept when errors are replaced by external ones).
+    /// `true` for reasons that are not decided from the parameter values and
+    /// their standard errors, but from the fit itself (convergence, Jacobian,
+    /// constraint, shape of chi^2); they are kept when the errors are replaced
+    /// by external ones.
     pub fn is_structural(&self) -> bool {
-        matches!(self, IllReason::SingularJacobian | IllReason::NotConverged)
+        matches!(
+            self,
+            IllReason::SingularJacobian
+                | IllReason::NotConverged
+                | IllReason::AmplitudeAtBound { .. }
+                | IllReason::NonQuadraticChi2 { .. }
+                | IllReason::TermNotSignificant { .. }
+        )
     }
 }
 
@@ -137,11 +168,13 @@ pub struct FitReport<P> {
     pub params: P,
     /// One-standard-deviation errors of [`FitReport::params`]; see
     /// [`FitReport::error_source`] for where they come from. Infinite when the
-    /// Jacobian is singular.
+    /// Jacobian is singular, and for an amplitude at its bound and the then
+    /// undetermined decay length ([`IllReason::AmplitudeAtBound`]).
     pub stderr: P,
     /// Covariance matrix of the parameters in field order of `P`
     /// ([`FitParams::NAMES`]), including any inflation factor squared, but not
-    /// replaced by external errors. `None` when the Jacobian is singular.
+    /// replaced by external errors. `None` when the Jacobian is singular or
+    /// an amplitude is at its bound.
     pub covariance: Option<Vec<Vec<f64>>>,
     /// `chi^2 / dof` with the given sigmas; without sigmas (unit weights) this
     /// is the residual variance, the estimate of `sigma^2` per point.
@@ -185,12 +218,6 @@ pub trait IllDetermination: FitParams {
 impl IllDetermination for Exp2Params {
     fn ill_reasons(&self, se: &Self, box_length: Option<f64>) -> Vec<IllReason> {
         let mut r = Vec::new();
-        if self.a < 0.0 {
-            r.push(IllReason::NegativeAmplitude { param: "a", value: self.a });
-        }
-        if self.b < 0.0 {
-            r.push(IllReason::NegativeAmplitude { param: "b", value: self.b });
-        }
         if let Some(l) = box_length {
             if self.ell > ELL_MAX_OVER_L * l {
                 r.push(IllReason::EllNearHalfBox { ell: self.ell, l });
@@ -206,7 +233,10 @@ impl IllDetermination for Exp2Params {
         }
         let rel = se.ell / self.ell;
         if !(rel <= MAX_RELATIVE_ERROR) {
-            r.push(IllReason::LargeRelativeError { param: "ell", relative_error: rel });
+            r.push(IllReason::LargeRelativeError {
+                param: "ell",
+                relative_error: rel,
+            });
         }
         r
     }
@@ -215,9 +245,6 @@ impl IllDetermination for Exp2Params {
 impl IllDetermination for Exp1Params {
     fn ill_reasons(&self, se: &Self, box_length: Option<f64>) -> Vec<IllReason> {
         let mut r = Vec::new();
-        if self.a < 0.0 {
-            r.push(IllReason::NegativeAmplitude { param: "a", value: self.a });
-        }
         if let Some(l) = box_length {
             if self.xi > ELL_MAX_OVER_L * l {
                 r.push(IllReason::XiNearHalfBox { xi: self.xi, l });
@@ -225,7 +252,10 @@ impl IllDetermination for Exp1Params {
         }
         let rel = se.xi / self.xi;
         if !(rel <= MAX_RELATIVE_ERROR) {
-            r.push(IllReason::LargeRelativeError { param: "xi", relative_error: rel });
+            r.push(IllReason::LargeRelativeError {
+                param: "xi",
+                relative_error: rel,
+            });
         }
         r
     }
@@ -264,11 +294,19 @@ impl<P: IllDetermination> FitReport<P> {
     pub fn with_external_errors(mut self, stderr: P) -> Result<Self, FitError> {
         for (name, v) in P::NAMES.iter().zip(stderr.to_vec()) {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(FitError::InvalidExternalError { param: name, value: v });
+                return Err(FitError::InvalidExternalError {
+                    param: name,
+                    value: v,
+                });
             }
         }
-        let mut reasons: Vec<IllReason> =
-            self.status.reasons().iter().copied().filter(IllReason::is_structural).collect();
+        let mut reasons: Vec<IllReason> = self
+            .status
+            .reasons()
+            .iter()
+            .copied()
+            .filter(IllReason::is_structural)
+            .collect();
         reasons.extend(self.params.ill_reasons(&stderr, self.box_length));
         self.stderr = stderr;
         self.error_source = ErrorSource::External;

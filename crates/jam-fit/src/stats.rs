@@ -93,19 +93,24 @@ pub fn integrated_autocorrelation_time(r: &[f64]) -> Option<(f64, usize)> {
 }
 
 /// Decide whether residual autocorrelation is significant and return the
-/// inflation factor `sqrt(2 tau)` if so.
+/// inflation factor if so.
 ///
 /// Under independent residuals the estimate `tau - 1/2 = sum_{k<=M} rho_k` has
 /// standard deviation about `sqrt(M/n)`; inflation is applied when
-/// `tau - 1/2 > 2 sqrt(M/n)`.
+/// `tau - 1/2 > 2 sqrt(M/n)`. The factor is `sqrt(2 tau_up)` with the
+/// one-sigma upper bound `tau_up = tau (1 + sqrt(2 (2M+1) / n))` (Sokal's
+/// variance of the estimate): `tau` from residuals is biased low, because
+/// the fit absorbs part of the correlated noise, and it is noisy.
 pub(crate) fn inflation(residuals: &[f64]) -> (Option<f64>, Option<f64>) {
     match integrated_autocorrelation_time(residuals) {
         None => (None, None),
         Some((tau, m)) => {
             let n = residuals.len() as f64;
-            let threshold = 0.5 + 2.0 * (m.max(1) as f64 / n).sqrt();
+            let m = m.max(1) as f64;
+            let threshold = 0.5 + 2.0 * (m / n).sqrt();
             if tau > threshold {
-                (Some(tau), Some((2.0 * tau).sqrt()))
+                let tau_up = tau * (1.0 + (2.0 * (2.0 * m + 1.0) / n).sqrt());
+                (Some(tau), Some((2.0 * tau_up).sqrt()))
             } else {
                 (Some(tau), None)
             }
@@ -132,7 +137,11 @@ pub fn jackknife_error(estimates: &[f64]) -> Result<f64, FitError> {
         return Err(FitError::TooFewJackknifeSamples { got: n });
     }
     if let Some((index, &value)) = estimates.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-        return Err(FitError::NonFinite { what: "estimates", index, value });
+        return Err(FitError::NonFinite {
+            what: "estimates",
+            index,
+            value,
+        });
     }
     let nf = n as f64;
     let mean = estimates.iter().sum::<f64>() / nf;
@@ -148,13 +157,18 @@ pub fn jackknife_error(estimates: &[f64]) -> Result<f64, FitError> {
 /// As [`jackknife_error`].
 pub fn jackknife_params<P: FitParams>(estimates: &[P]) -> Result<P, FitError> {
     if estimates.len() < 2 {
-        return Err(FitError::TooFewJackknifeSamples { got: estimates.len() });
+        return Err(FitError::TooFewJackknifeSamples {
+            got: estimates.len(),
+        });
     }
     let rows: Vec<Vec<f64>> = estimates.iter().map(FitParams::to_vec).collect();
     let mut out = Vec::with_capacity(P::NAMES.len());
     for k in 0..P::NAMES.len() {
-        let col: Vec<f64> = rows.iter().map(|r| r.get(k).copied().unwrap_or(f64::NAN)).collect();
+        let col: Vec<f64> = rows
+            .iter()
+            .map(|r| r.get(k).copied().unwrap_or(f64::NAN))
+            .collect();
         out.push(jackknife_error(&col)?);
     }
-    P::from_slice(&out).ok_or(FitError::TooFewJackknifeSamples { got: estimates.len() })
+    Ok(P::from_fn(|k| out[k]))
 }

@@ -12,11 +12,19 @@ fn check_finite(what: &'static str, v: &[f64]) -> Result<(), FitError> {
 /// Check lengths, finiteness, strictly increasing `x` and positive sigmas.
 pub(crate) fn check_xy(x: &[f64], y: &[f64], sigma: Option<&[f64]>) -> Result<(), FitError> {
     if y.len() != x.len() {
-        return Err(FitError::LengthMismatch { what: "y", expected: x.len(), got: y.len() });
+        return Err(FitError::LengthMismatch {
+            what: "y",
+            expected: x.len(),
+            got: y.len(),
+        });
     }
     if let Some(s) = sigma {
         if s.len() != x.len() {
-            return Err(FitError::LengthMismatch { what: "sigma", expected: x.len(), got: s.len() });
+            return Err(FitError::LengthMismatch {
+                what: "sigma",
+                expected: x.len(),
+                got: s.len(),
+            });
         }
     }
     check_finite("x", x)?;
@@ -29,7 +37,11 @@ pub(crate) fn check_xy(x: &[f64], y: &[f64], sigma: Option<&[f64]>) -> Result<()
     }
     for i in 1..x.len() {
         if !(x[i] > x[i - 1]) {
-            return Err(FitError::NotIncreasing { index: i, value: x[i], previous: x[i - 1] });
+            return Err(FitError::NotIncreasing {
+                index: i,
+                value: x[i],
+                previous: x[i - 1],
+            });
         }
     }
     Ok(())
