@@ -7,42 +7,6 @@ use serde_json::{Value, json};
 
 use crate::fitting::{outcome_json, status_json};
 
-/// Parse the CSV: a column `x`, the value column, an optional `sigma`.
-pub fn read_table(
-    text: &str,
-    column: &str,
-) -> Result<(Vec<f64>, Vec<f64>, Option<Vec<f64>>), String> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
-    let (_, header) = lines.next().ok_or("the CSV file is empty")?;
-    let names: Vec<&str> = header.split(',').map(str::trim).collect();
-    let find = |n: &str| names.iter().position(|h| *h == n);
-    let ix = find("x").ok_or("the CSV header has no column `x`")?;
-    let iy = find(column).ok_or_else(|| {
-        format!("the CSV header has no column `{column}` (choose one with --column)")
-    })?;
-    let is = find("sigma");
-    let (mut x, mut y, mut s) = (Vec::new(), Vec::new(), Vec::new());
-    for (no, line) in lines {
-        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-        let get = |i: usize, what: &str| -> Result<f64, String> {
-            let c = cells
-                .get(i)
-                .ok_or_else(|| format!("line {}: missing column {what}", no + 1))?;
-            c.parse::<f64>()
-                .map_err(|_| format!("line {}: `{c}` is not a number ({what})", no + 1))
-        };
-        x.push(get(ix, "x")?);
-        y.push(get(iy, column)?);
-        if let Some(i) = is {
-            s.push(get(i, "sigma")?);
-        }
-    }
-    Ok((x, y, is.map(|_| s)))
-}
-
 /// Fit and return the report as JSON.
 pub fn fit_file(
     path: &Path,
@@ -53,7 +17,8 @@ pub fn fit_file(
 ) -> Result<Value, String> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let (x, y, s) = read_table(&text, column)?;
+    let t = jam_fit::read_table(&text, column).map_err(|e| format!("{}: {e}", path.display()))?;
+    let (x, y, s) = (t.x, t.y, t.sigma);
     // Rows with NaN (no pairs) carry no information: drop them, and the x = 0 row.
     let keep: Vec<usize> = (0..x.len())
         .filter(|&k| x[k] > 0.0 && y[k].is_finite())

@@ -43,6 +43,7 @@ mod protocol;
 mod report;
 mod stats;
 mod symexp;
+pub mod table;
 mod validate;
 
 pub use error::FitError;
@@ -62,3 +63,4 @@ pub use stats::{
     MIN_POINTS_FOR_TAU, integrated_autocorrelation_time, jackknife_error, jackknife_params,
 };
 pub use symexp::{DEFAULT_X_MIN, MIN_TERM_DELTA_CHI2, fit_exp1, fit_exp2};
+pub use table::{Table, TableError, read_table};
