@@ -1,4 +1,5 @@
-//! One force evaluation and one Heun step at N = 16384, 65536, 262144,
+//! One force evaluation, one Euler step and one Heun step at N = 16384,
+//! 65536, 262144,
 //! phi = 0.8433, gammadot = 1e-4, dt = 0.2, in a sheared state.
 //!
 //!     cargo bench --bench step
@@ -13,7 +14,7 @@ use std::hint::black_box;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use glam::DVec2;
 use jam::core::{ForceField, Harmonic, Request, StepHint, VerletList};
-use jam::integrate::{Heun, NoObserver, ShearDriver};
+use jam::integrate::{NoObserver, ShearDriver, stepper_by_name};
 
 mod common;
 
@@ -40,8 +41,8 @@ fn forces(c: &mut Criterion) {
     group.finish();
 }
 
-fn heun_step(c: &mut Criterion) {
-    let mut group = c.benchmark_group("heun_step");
+fn steps(c: &mut Criterion, name: &str) {
+    let mut group = c.benchmark_group(format!("{name}_step"));
     group.sample_size(10);
     for &n in &[16_384usize, 65_536, 262_144] {
         let (particles, bx) = common::sheared_state(n);
@@ -50,7 +51,7 @@ fn heun_step(c: &mut Criterion) {
             bx,
             jam::integrate::ShearParams::new(common::RATE),
             Box::new(VerletList::new(Harmonic::default(), common::SKIN).unwrap()),
-            Box::new(Heun::new()),
+            stepper_by_name(name).unwrap(),
         )
         .unwrap();
         group.throughput(Throughput::Elements(n as u64));
@@ -61,5 +62,13 @@ fn heun_step(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, forces, heun_step);
+fn euler_step(c: &mut Criterion) {
+    steps(c, "euler");
+}
+
+fn heun_step(c: &mut Criterion) {
+    steps(c, "heun");
+}
+
+criterion_group!(benches, forces, euler_step, heun_step);
 criterion_main!(benches);

@@ -13,8 +13,10 @@ pub const RATE: f64 = 1e-4;
 /// Neighbour-list skin used by the benchmarks.
 pub const SKIN: f64 = 0.3;
 
-/// A sheared state at `n`: random start, strain 0.5 at 1e-2, then 500 steps
-/// at 1e-4 (cached in `target/jam-bench-states/`).
+/// A sheared state at `n`: random start, 200 Heun steps at dt = 0.02 (the
+/// random start's deep overlaps are unstable at dt = 0.2), strain 0.5 at
+/// 1e-2, then 500 steps at 1e-4 (cached in `target/jam-bench-states/`). The
+/// same recipe as `jam bench`.
 pub fn sheared_state(n: usize) -> (Particles, LeesEdwardsBox) {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/jam-bench-states");
     let path = dir.join(format!("sheared-{n}.xyz"));
@@ -28,6 +30,16 @@ pub fn sheared_state(n: usize) -> (Particles, LeesEdwardsBox) {
     let (p, bx) = Bidisperse::new(n, PHI).seed(1).build().unwrap();
     let mut d = ShearDriver::new(
         p,
+        bx,
+        ShearParams::new(1e-2).dt(0.02),
+        Box::new(VerletList::new(Harmonic::default(), SKIN).unwrap()),
+        Box::new(Heun::new()),
+    )
+    .unwrap();
+    d.run_steps(200, 0, &mut NoObserver).unwrap();
+    let bx = d.current_box();
+    let mut d = ShearDriver::new(
+        d.particles,
         bx,
         ShearParams::new(1e-2),
         Box::new(VerletList::new(Harmonic::default(), SKIN).unwrap()),

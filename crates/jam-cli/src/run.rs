@@ -584,9 +584,9 @@ fn execute(
         let s = driver.step;
         let after = s > transient;
         let due = Due {
-            sample: after && s % k_sample == 0,
-            corr: after && s % k_corr == 0,
-            frame: k_frames > 0 && s % k_frames == 0,
+            sample: after && s.is_multiple_of(k_sample),
+            corr: after && s.is_multiple_of(k_corr),
+            frame: k_frames > 0 && s.is_multiple_of(k_frames),
             n_corr_total,
             acc: &mut acc,
             line: &mut line,
@@ -601,12 +601,12 @@ fn execute(
         }
         let stop_now = stop.load(Ordering::Relaxed)
             || opts.stop_after.is_some_and(|k| s - steps_at_start >= k);
-        if s % k_ckpt == 0 || s == total || stop_now {
+        if s.is_multiple_of(k_ckpt) || s == total || stop_now {
             let elapsed = elapsed_before + started.elapsed().as_secs_f64();
             checkpoint(dir, &config, &driver, &acc, elapsed)?;
             driver.rebuild_barrier();
         }
-        if s % 64 == 0 || s == total {
+        if s.is_multiple_of(64) || s == total {
             let secs = started.elapsed().as_secs_f64().max(1e-9);
             bar.set_position(s);
             bar.set_message(format!(

@@ -21,6 +21,22 @@ use crate::particles::Particles;
 /// cell edge can hide a pair.
 const CELL_SLACK: f64 = 1e-9;
 
+/// `x.round() as i32` (half away from zero) for `|x| < 2^31`, inline:
+/// baseline x86-64 has no rounding instruction, so `f64::round` is a libm
+/// call, made for every candidate of a neighbour search.
+#[inline]
+fn round_to_i32(x: f64) -> i32 {
+    let t = x as i32; // truncates toward zero
+    let r = x - f64::from(t); // exact
+    if r >= 0.5 {
+        t + 1
+    } else if r <= -0.5 {
+        t - 1
+    } else {
+        t
+    }
+}
+
 /// A square grid of `n x n` cells over `[0, L)^2` holding particle indices.
 #[derive(Clone, Debug, Default)]
 pub struct CellGrid {
@@ -32,6 +48,10 @@ pub struct CellGrid {
     cell_start: Vec<u32>,
     cell_particles: Vec<u32>,
     cell_of: Vec<u32>,
+    /// Scratch of the counting sort (kept, so a rebuild does not allocate).
+    fill: Vec<u32>,
+    /// Scratch: memory index of each id.
+    by_id: Vec<u32>,
 }
 
 impl CellGrid {
@@ -99,7 +119,9 @@ impl CellGrid {
         }
         self.cell_particles.clear();
         self.cell_particles.resize(pos.len(), 0);
-        let mut fill: Vec<u32> = self.cell_start[..n_cells].to_vec();
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.cell_start[..n_cells]);
+        let fill = &mut self.fill;
         let mut place = |i: usize| {
             let slot = &mut fill[self.cell_of[i] as usize];
             self.cell_particles[*slot as usize] = i as u32;
@@ -108,7 +130,9 @@ impl CellGrid {
         match ids {
             Some(ids) if ids.len() == pos.len() => {
                 // Visit particles in id order (ids outside 0..N fall back to memory order).
-                let mut by_id = vec![u32::MAX; pos.len()];
+                let mut by_id = std::mem::take(&mut self.by_id);
+                by_id.clear();
+                by_id.resize(pos.len(), u32::MAX);
                 for (i, &id) in ids.iter().enumerate() {
                     if let Some(slot) = by_id.get_mut(id as usize) {
                         *slot = i as u32;
@@ -119,6 +143,7 @@ impl CellGrid {
                 } else {
                     (0..pos.len()).for_each(&mut place);
                 }
+                self.by_id = by_id;
             }
             _ => (0..pos.len()).for_each(&mut place),
         }
@@ -180,7 +205,7 @@ impl CellGrid {
                 let q = self.wrapped[j];
                 for my in -1..=1 {
                     let dx0 = p.x - q.x - f64::from(my) * delta;
-                    let m0 = (dx0 / l).round() as i32;
+                    let m0 = round_to_i32(dx0 / l);
                     for mx in (m0 - 1)..=(m0 + 1) {
                         try_image(j, my, mx);
                     }
@@ -204,7 +229,7 @@ impl CellGrid {
                         continue;
                     }
                     let dx0 = p.x - self.wrapped[j].x - f64::from(my) * delta;
-                    try_image(j, my, (dx0 / l).round() as i32);
+                    try_image(j, my, round_to_i32(dx0 / l));
                 }
             }
         }

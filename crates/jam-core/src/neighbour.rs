@@ -19,6 +19,19 @@
 //!   pair sums are reduced over fixed-size chunks in a fixed order.
 //! - **Cell order.** At each rebuild the particles are sorted into cell order
 //!   (ids stay with them) so that neighbours are close in memory.
+//! - **Per-chunk lists.** Each fixed chunk of [`CHUNK`] particles owns its
+//!   entries (one neighbour search per rebuild, filled in parallel, no
+//!   counting pass); buffers keep their capacity, so a steady-state rebuild
+//!   allocates nothing.
+//! - **Diameter classes.** When the particles have at most two distinct
+//!   diameters (the bidisperse mixture), each entry also carries the class of
+//!   `j`, and the per-class-pair constants (`d_ij`, `cutoff^2`, `1/d_ij`,
+//!   `k_e/d_ij`) come from a 2x2 table: the hot loop loads no diameter and,
+//!   for [`Harmonic`], makes one square root and one division per contact,
+//!   `F_ij = (k_e/d_ij) (1/r - 1/d_ij) r_ij`. Other pair laws and
+//!   polydisperse packings use the generic [`pair_force`](crate::pair_force).
+
+use std::any::Any;
 
 use glam::DVec2;
 use rayon::prelude::*;
@@ -27,7 +40,7 @@ use crate::cells::CellGrid;
 use crate::error::{CoreError, ForceError};
 use crate::forces::{ForceField, PairSums, Request, StepHint, check_lengths};
 use crate::geometry::LeesEdwardsBox;
-use crate::pair::PairLaw;
+use crate::pair::{Harmonic, PairLaw};
 use crate::particles::Particles;
 
 /// Particles per work unit of the parallel loops. Fixed, so that reductions
@@ -37,10 +50,29 @@ pub const CHUNK: usize = 512;
 /// Bits of a list entry that hold the image code `(mx + 2) * 3 + (my + 1)`.
 const IMAGE_BITS: u32 = 4;
 const IMAGE_MASK: u32 = (1 << IMAGE_BITS) - 1;
+/// The bit above the image code holds the diameter class of `j`.
+const CLASS_SHIFT: u32 = IMAGE_BITS;
+/// `j` sits above the class bit.
+const J_SHIFT: u32 = IMAGE_BITS + 1;
+/// Largest particle count the entry layout can index.
+const MAX_PARTICLES: usize = 1 << (32 - J_SHIFT);
 
 #[inline]
 fn image_code(mx: i32, my: i32) -> u32 {
     ((mx + 2) * 3 + (my + 1)) as u32
+}
+
+/// Constants of one pair of diameter classes.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Coef {
+    /// Contact distance `d_ij = (d_i + d_j)/2`.
+    d_ij: f64,
+    /// `cutoff(d_ij)^2`.
+    rc2: f64,
+    /// `1/d_ij`.
+    inv_d: f64,
+    /// `F(0) = k_e/d_ij` for the harmonic law.
+    k_over_d: f64,
 }
 
 /// A Verlet neighbour list for the pair law `P`.
@@ -72,9 +104,16 @@ pub struct VerletList<P> {
     build_strain: f64,
     build_floor: f64,
     ref_pos: Vec<DVec2>,
-    start: Vec<u32>,
-    entries: Vec<u32>,
+    /// Per particle: the end of its entries within its chunk's list.
+    end: Vec<u32>,
+    /// Per chunk: the entries `j << J_SHIFT | class_j << CLASS_SHIFT | image`.
+    lists: Vec<Vec<u32>>,
     partials: Vec<Partial>,
+    /// Per particle: its diameter class (0 or 1), in class mode.
+    class: Vec<u8>,
+    /// The two class diameters, when there are at most two distinct ones.
+    classes: Option<[f64; 2]>,
+    table: [[Coef; 2]; 2],
     scratch_pos: Vec<DVec2>,
     scratch_f64: Vec<f64>,
     scratch_id: Vec<u32>,
@@ -114,9 +153,12 @@ impl<P: PairLaw> VerletList<P> {
             build_strain: 0.0,
             build_floor: 0.0,
             ref_pos: Vec::new(),
-            start: Vec::new(),
-            entries: Vec::new(),
+            end: Vec::new(),
+            lists: Vec::new(),
             partials: Vec::new(),
+            class: Vec::new(),
+            classes: None,
+            table: [[Coef::default(); 2]; 2],
             scratch_pos: Vec::new(),
             scratch_f64: Vec::new(),
             scratch_id: Vec::new(),
@@ -129,7 +171,7 @@ impl<P: PairLaw> VerletList<P> {
     /// Number of listed (ordered) pairs; each pair appears once in each
     /// particle's list.
     pub fn listed_pairs(&self) -> usize {
-        self.entries.len()
+        self.lists.iter().map(Vec::len).sum()
     }
 
     /// The strain at the last build.
@@ -139,16 +181,19 @@ impl<P: PairLaw> VerletList<P> {
 
     /// Bytes held by the list and its scratch buffers.
     pub fn heap_bytes(&self) -> usize {
-        self.entries.capacity() * 4
-            + self.start.capacity() * 4
+        self.lists.iter().map(Vec::capacity).sum::<usize>() * 4
+            + self.end.capacity() * 4
+            + self.class.capacity()
             + (self.ref_pos.capacity() + self.scratch_pos.capacity()) * 16
             + self.scratch_f64.capacity() * 8
+            + self.scratch_id.capacity() * 4
+            + self.scratch_species.capacity()
     }
 
     /// Largest nonaffine displacement `a_max` since the build, squared.
     fn max_moved2(&self, pos: &[DVec2], strain: f64) -> f64 {
         let g = strain - self.build_strain;
-        let half_l = 0.5 * self.grid_length();
+        let half_l = 0.5 * self.grid_len;
         pos.par_chunks(CHUNK)
             .zip(self.ref_pos.par_chunks(CHUNK))
             .map(|(p, r)| {
@@ -160,16 +205,41 @@ impl<P: PairLaw> VerletList<P> {
             .reduce(|| 0.0, f64::max)
     }
 
-    fn grid_length(&self) -> f64 {
-        self.grid_len
-    }
-
     /// Whether the list covers every possible contact for a largest
     /// nonaffine displacement `moved` and strain change `g`.
     #[inline]
     fn covers(&self, moved: f64, g: f64) -> bool {
         let g = g.abs();
         2.0 * moved * (1.0 + g) + g * self.d_max <= self.skin_used
+    }
+
+    /// Find the diameter classes and fill the constant table.
+    fn classify(&mut self, diameter: &[f64]) {
+        let d0 = diameter.first().copied().unwrap_or(1.0);
+        let d1 = diameter.iter().copied().find(|&d| d != d0).unwrap_or(d0);
+        let two = diameter.iter().all(|&d| d == d0 || d == d1);
+        self.class.clear();
+        if !two {
+            self.classes = None;
+            return;
+        }
+        self.classes = Some([d0, d1]);
+        self.class
+            .extend(diameter.iter().map(|&d| u8::from(d != d0)));
+        let ds = [d0, d1];
+        for (a, &da) in ds.iter().enumerate() {
+            for (b, &db) in ds.iter().enumerate() {
+                // The same expression as the generic path, so d_ij is the same bits.
+                let d_ij = 0.5 * (da + db);
+                let rc = self.law.cutoff(d_ij);
+                self.table[a][b] = Coef {
+                    d_ij,
+                    rc2: rc * rc,
+                    inv_d: 1.0 / d_ij,
+                    k_over_d: self.law.force(0.0, d_ij),
+                };
+            }
+        }
     }
 
     fn rebuild(
@@ -180,6 +250,13 @@ impl<P: PairLaw> VerletList<P> {
     ) -> Result<(), CoreError> {
         particles.validate()?;
         let n = particles.len();
+        if n >= MAX_PARTICLES {
+            return Err(CoreError::InvalidParameter {
+                name: "n",
+                value: n.to_string(),
+                expected: "fewer than 2^27 particles for a Verlet list",
+            });
+        }
         self.n = n;
         self.d_max = self.law.cutoff(particles.max_diameter());
         if bx.length < 2.0 * particles.max_diameter() {
@@ -197,7 +274,8 @@ impl<P: PairLaw> VerletList<P> {
         let radius = self.d_max + self.skin_used;
         self.grid_len = bx.length;
         particles.wrap(bx);
-        self.grid.rebuild(&particles.pos, bx, radius);
+        self.grid
+            .rebuild_with_ids(&particles.pos, &particles.id, bx, radius);
         if self.sort_on_rebuild {
             self.apply_cell_order(particles);
             self.grid.rebuild(&particles.pos, bx, radius);
@@ -206,50 +284,55 @@ impl<P: PairLaw> VerletList<P> {
         self.build_floor = bx.strain.floor();
         self.ref_pos.clear();
         self.ref_pos.extend_from_slice(&particles.pos);
+        self.classify(&particles.diameter);
 
-        // Count, prefix-sum, fill: deterministic for any thread count.
+        // One neighbour search per particle, each chunk filling its own list
+        // in a fixed order: deterministic for any thread count.
+        let n_chunks = n.div_ceil(CHUNK);
+        self.lists.truncate(n_chunks);
+        self.lists.resize_with(n_chunks, Vec::new);
+        self.end.clear();
+        self.end.resize(n, 0);
         let skin = self.skin_used;
         let law = &self.law;
         let grid = &self.grid;
         let diam = &particles.diameter;
-        let neighbours_of = |i: usize, mut push: &mut dyn FnMut(u32)| {
-            let d_i = diam[i];
-            grid.for_each_image_within(grid.wrapped(i), radius, Some(i), |j, sep, mx, my| {
-                let reach = law.cutoff(0.5 * (d_i + diam[j])) + skin;
-                if sep.length_squared() < reach * reach {
-                    push(((j as u32) << IMAGE_BITS) | image_code(mx, my));
-                }
-            });
-            let _ = &mut push;
-        };
-        self.start.clear();
-        self.start.resize(n + 1, 0);
-        self.start[1..]
-            .par_chunks_mut(CHUNK)
+        let class = &self.class;
+        self.lists
+            .par_iter_mut()
+            .zip(self.end.par_chunks_mut(CHUNK))
             .enumerate()
-            .for_each(|(c, counts)| {
-                for (k, count) in counts.iter_mut().enumerate() {
-                    let mut m = 0u32;
-                    neighbours_of(c * CHUNK + k, &mut |_| m += 1);
-                    *count = m;
+            .for_each(|(c, (list, ends))| {
+                list.clear();
+                for (k, end) in ends.iter_mut().enumerate() {
+                    let i = c * CHUNK + k;
+                    let d_i = diam[i];
+                    grid.for_each_image_within(
+                        grid.wrapped(i),
+                        radius,
+                        Some(i),
+                        |j, sep, mx, my| {
+                            let reach = law.cutoff(0.5 * (d_i + diam[j])) + skin;
+                            if sep.length_squared() < reach * reach {
+                                let cls = class.get(j).copied().map_or(0, u32::from);
+                                list.push(
+                                    ((j as u32) << J_SHIFT)
+                                        | (cls << CLASS_SHIFT)
+                                        | image_code(mx, my),
+                                );
+                            }
+                        },
+                    );
+                    *end = list.len() as u32;
+                }
+                // Give back what a transient (a widened skin) left behind,
+                // keeping headroom so steady-state rebuilds never allocate.
+                let len = list.len();
+                if list.capacity() > 2 * len + 256 {
+                    list.shrink_to(len + len / 4 + 64);
                 }
             });
-        for i in 0..n {
-            self.start[i + 1] += self.start[i];
-        }
-        let total = self.start[n] as usize;
-        self.entries.clear();
-        self.entries.resize(total, 0);
-        fill_chunks(
-            &mut self.entries,
-            &self.start,
-            0,
-            n.div_ceil(CHUNK),
-            n,
-            &neighbours_of,
-        );
-        self.partials
-            .resize_with(n.div_ceil(CHUNK), Partial::default);
+        self.partials.resize_with(n_chunks, Partial::default);
         self.built = true;
         self.rebuilds += 1;
         Ok(())
@@ -277,38 +360,131 @@ impl<P: PairLaw> VerletList<P> {
     }
 }
 
-/// Fill the list entries of chunks `c_lo..c_hi` (whose entries are exactly
-/// `out`), splitting recursively so that no allocation is needed.
-fn fill_chunks<F>(
-    out: &mut [u32],
-    start: &[u32],
-    c_lo: usize,
-    c_hi: usize,
-    n: usize,
-    neighbours_of: &F,
-) where
-    F: Fn(usize, &mut dyn FnMut(u32)) + Sync,
-{
-    if c_hi - c_lo <= 1 {
-        let mut w = 0;
-        for i in c_lo * CHUNK..(c_hi * CHUNK).min(n) {
-            neighbours_of(i, &mut |e| {
-                out[w] = e;
-                w += 1;
-            });
-        }
-        return;
-    }
-    let mid = (c_lo + c_hi) / 2;
-    let split = (start[mid * CHUNK] - start[c_lo * CHUNK]) as usize;
-    let (left, right) = out.split_at_mut(split);
-    rayon::join(
-        || fill_chunks(left, start, c_lo, mid, n, neighbours_of),
-        || fill_chunks(right, start, mid, c_hi, n, neighbours_of),
-    );
+/// What every chunk of one evaluation reads.
+struct Ctx<'a, P> {
+    law: &'a P,
+    request: Request,
+    pos: &'a [DVec2],
+    ref_pos: &'a [DVec2],
+    end: &'a [u32],
+    diam: &'a [f64],
+    ids: &'a [u32],
+    class: &'a [u8],
+    table: &'a [[Coef; 2]; 2],
+    shifts: &'a [DVec2; 16],
+    g: f64,
+    half_l: f64,
 }
 
-impl<P: PairLaw> ForceField for VerletList<P> {
+/// Forces (and, with `SUMS`, pair sums) of the particles of chunk `c`.
+/// `FAST`: class table and the harmonic law's one-division form.
+#[inline(always)]
+fn run_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
+    cx: &Ctx<'_, P>,
+    c: usize,
+    out: &mut [DVec2],
+    list: &[u32],
+    part: &mut Partial,
+) {
+    if SUMS {
+        part.sums = PairSums {
+            contact_list: std::mem::take(&mut part.sums.contact_list),
+            ..PairSums::default()
+        };
+        part.sums.contact_list.clear();
+    }
+    let (pos, g, half_l) = (cx.pos, cx.g, cx.half_l);
+    let base = c * CHUNK;
+    let ends = &cx.end[base..base + out.len()];
+    let ref_pos = &cx.ref_pos[base..base + out.len()];
+    let mut moved2 = 0.0f64;
+    let mut lo = 0usize;
+    for (k, f_out) in out.iter_mut().enumerate() {
+        let i = base + k;
+        let hi = ends[k] as usize;
+        let entries = &list[lo..hi];
+        lo = hi;
+        let p_i = pos[i];
+        let r = ref_pos[k];
+        moved2 = moved2.max((p_i - r - DVec2::new(g * (r.y - half_l), 0.0)).length_squared());
+        let mut f_i = DVec2::ZERO;
+        if FAST && !SUMS {
+            // Branch-free: a listed pair that is not in contact gets a zero
+            // factor (about half the entries are; a branch would mispredict).
+            // Coincident centres, never seen in practice, take the rare path.
+            let row = &cx.table[usize::from(cx.class[i])];
+            for &e in entries {
+                let j = (e >> J_SHIFT) as usize;
+                let co = &row[((e >> CLASS_SHIFT) & 1) as usize];
+                let sep = p_i - pos[j] - cx.shifts[(e & IMAGE_MASK) as usize];
+                let r2 = sep.length_squared();
+                if r2 == 0.0 {
+                    let dir = if cx.ids[i] < cx.ids[j] { 1.0 } else { -1.0 };
+                    f_i.x += dir * cx.law.force(0.0, co.d_ij);
+                    continue;
+                }
+                let m = co.k_over_d * (1.0 / r2.sqrt() - co.inv_d);
+                f_i += sep * if r2 < co.rc2 { m } else { 0.0 };
+            }
+        } else if FAST {
+            let row = &cx.table[usize::from(cx.class[i])];
+            for &e in entries {
+                let j = (e >> J_SHIFT) as usize;
+                let co = &row[((e >> CLASS_SHIFT) & 1) as usize];
+                let sep = p_i - pos[j] - cx.shifts[(e & IMAGE_MASK) as usize];
+                let r2 = sep.length_squared();
+                if r2 < co.rc2 {
+                    let (f, r) = if r2 > 0.0 {
+                        let r = r2.sqrt();
+                        (sep * (co.k_over_d * (1.0 / r - co.inv_d)), r)
+                    } else {
+                        let dir = if cx.ids[i] < cx.ids[j] { 1.0 } else { -1.0 };
+                        (DVec2::new(dir * cx.law.force(0.0, co.d_ij), 0.0), 0.0)
+                    };
+                    f_i += f;
+                    if SUMS && i < j {
+                        part.sums
+                            .add_pair(cx.request, || cx.law.energy(r, co.d_ij), sep, f, i, j);
+                    }
+                }
+            }
+        } else {
+            let d_i = cx.diam[i];
+            for &e in entries {
+                let j = (e >> J_SHIFT) as usize;
+                let sep = p_i - pos[j] - cx.shifts[(e & IMAGE_MASK) as usize];
+                let d_ij = 0.5 * (d_i + cx.diam[j]);
+                if let Some((f, r)) =
+                    crate::forces::pair_force(cx.law, sep, d_ij, cx.ids[i], cx.ids[j])
+                {
+                    f_i += f;
+                    if SUMS && i < j {
+                        part.sums
+                            .add_pair(cx.request, || cx.law.energy(r, d_ij), sep, f, i, j);
+                    }
+                }
+            }
+        }
+        *f_out = f_i;
+    }
+    part.moved2 = moved2;
+}
+
+fn run_all<P: PairLaw, const FAST: bool, const SUMS: bool>(
+    cx: &Ctx<'_, P>,
+    forces: &mut [DVec2],
+    lists: &[Vec<u32>],
+    partials: &mut [Partial],
+) {
+    forces
+        .par_chunks_mut(CHUNK)
+        .zip(lists.par_iter())
+        .zip(partials.par_iter_mut())
+        .enumerate()
+        .for_each(|(c, ((out, list), part))| run_chunk::<P, FAST, SUMS>(cx, c, out, list, part));
+}
+
+impl<P: PairLaw + 'static> ForceField for VerletList<P> {
     fn prepare(
         &mut self,
         particles: &mut Particles,
@@ -348,7 +524,6 @@ impl<P: PairLaw> ForceField for VerletList<P> {
             });
         }
         let l = bx.length;
-        let half_l = 0.5 * l;
         let g = bx.strain - self.build_strain;
         // Image shifts for every code, with the offset kept continuous since the build.
         let offset = l * (bx.strain - self.build_floor);
@@ -361,50 +536,38 @@ impl<P: PairLaw> ForceField for VerletList<P> {
                 );
             }
         }
-        let law = &self.law;
-        let (start, entries, ref_pos) = (&self.start, &self.entries, &self.ref_pos);
-        let (diam, ids) = (&particles.diameter, &particles.id);
-        forces
-            .par_chunks_mut(CHUNK)
-            .zip(self.partials.par_iter_mut())
-            .enumerate()
-            .for_each(|(c, (fchunk, part))| {
-                part.sums = PairSums {
-                    contact_list: std::mem::take(&mut part.sums.contact_list),
-                    ..PairSums::default()
-                };
-                part.sums.contact_list.clear();
-                let mut moved2 = 0.0f64;
-                for (k, f_out) in fchunk.iter_mut().enumerate() {
-                    let i = c * CHUNK + k;
-                    let p_i = pos[i];
-                    let r = ref_pos[i];
-                    moved2 = moved2
-                        .max((p_i - r - DVec2::new(g * (r.y - half_l), 0.0)).length_squared());
-                    let d_i = diam[i];
-                    let mut f_i = DVec2::ZERO;
-                    for &e in &entries[start[i] as usize..start[i + 1] as usize] {
-                        let j = (e >> IMAGE_BITS) as usize;
-                        let sep = p_i - pos[j] - shifts[(e & IMAGE_MASK) as usize];
-                        let d_ij = 0.5 * (d_i + diam[j]);
-                        if let Some((f, r)) =
-                            crate::forces::pair_force(law, sep, d_ij, ids[i], ids[j])
-                        {
-                            f_i += f;
-                            if request.any() && i < j {
-                                part.sums
-                                    .add_pair(request, || law.energy(r, d_ij), sep, f, i, j);
-                            }
-                        }
-                    }
-                    *f_out = f_i;
-                }
-                part.moved2 = moved2;
-            });
+        // The class table holds the diameters of the build (a list is only
+        // valid for the diameters it was built with).
+        let classes_valid = self.classes.is_some() && self.class.len() == pos.len();
+        let harmonic = (&self.law as &dyn Any).downcast_ref::<Harmonic>().is_some();
+        let fast = harmonic && classes_valid;
+        let cx = Ctx {
+            law: &self.law,
+            request,
+            pos,
+            ref_pos: &self.ref_pos,
+            end: &self.end,
+            diam: &particles.diameter,
+            ids: &particles.id,
+            class: &self.class,
+            table: &self.table,
+            shifts: &shifts,
+            g,
+            half_l: 0.5 * l,
+        };
+        let (lists, partials) = (&self.lists, &mut self.partials[..]);
+        match (fast, request.any()) {
+            (true, false) => run_all::<P, true, false>(&cx, forces, lists, partials),
+            (true, true) => run_all::<P, true, true>(&cx, forces, lists, partials),
+            (false, false) => run_all::<P, false, false>(&cx, forces, lists, partials),
+            (false, true) => run_all::<P, false, true>(&cx, forces, lists, partials),
+        }
         let mut total = PairSums::default();
         let mut moved2 = 0.0f64;
         for part in &mut self.partials[..pos.len().div_ceil(CHUNK)] {
-            total.merge(&mut part.sums);
+            if request.any() {
+                total.merge(&mut part.sums);
+            }
             moved2 = moved2.max(part.moved2);
         }
         let moved = moved2.sqrt();

@@ -10,7 +10,12 @@ pub fn packing(n: usize, phi: f64, seed: u64, strain: f64) -> (Particles, LeesEd
 }
 
 /// As [`packing`], or `None` when the box would be too small (`L < 2 d_max`).
-pub fn try_packing(n: usize, phi: f64, seed: u64, strain: f64) -> Option<(Particles, LeesEdwardsBox)> {
+pub fn try_packing(
+    n: usize,
+    phi: f64,
+    seed: u64,
+    strain: f64,
+) -> Option<(Particles, LeesEdwardsBox)> {
     let (p, bx) = Bidisperse::new(n, phi).seed(seed).build().ok()?;
     Some((p, LeesEdwardsBox::new(bx.length, strain)))
 }
