@@ -358,3 +358,58 @@ fn errors_give_one_line_and_non_zero_exit() {
     );
     assert_eq!(before, std::fs::read(dir.join("summary.json")).unwrap());
 }
+
+fn long_run_args(dir: &Path) -> Vec<String> {
+    [
+        "run",
+        "--out",
+        dir.to_str().unwrap(),
+        "--n",
+        "1024",
+        "--strain",
+        "3",
+        "--transient",
+        "0.5",
+        "--quiet",
+        "--checkpoint-every",
+        "0.1",
+        "--centres",
+        "4",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect()
+}
+
+fn wait_for(path: &Path) {
+    let t0 = std::time::Instant::now();
+    while !path.exists() && t0.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+}
+
+#[test]
+fn a_second_process_on_the_same_directory_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    let mut first = jam().args(long_run_args(&dir)).spawn().unwrap();
+    wait_for(&dir.join("checkpoint.json"));
+    let out = jam()
+        .args(["run", "--resume", dir.to_str().unwrap(), "--quiet"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("in use by another jam process"), "{err}");
+    // The first is unharmed: stop it with SIGTERM and check it checkpointed.
+    let pid = first.id().to_string();
+    Command::new("kill").args(["-TERM", &pid]).status().unwrap();
+    let status = first.wait().unwrap();
+    assert_eq!(status.code(), Some(1));
+    assert!(!dir.join(".lock").exists(), "lock left behind");
+    let ck = json(&dir.join("checkpoint.json"));
+    assert!(ck["step"].as_u64().unwrap() > 0);
+    // SIGTERM's checkpoint resumes to the end.
+    run_ok(&["run", "--resume", dir.to_str().unwrap(), "--quiet"]);
+    assert!(dir.join("summary.json").exists());
+}
