@@ -9,6 +9,8 @@
 //! by shearing a random packing to strain 0.5 at gammadot = 1e-2 and then
 //! 500 steps at 1e-4, and cached under `target/jam-bench-states/`.
 
+#![allow(clippy::unwrap_used, missing_docs)]
+
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};

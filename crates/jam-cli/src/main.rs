@@ -203,6 +203,9 @@ struct BenchCli {
     /// Load the sheared state from this extended-XYZ file.
     #[arg(long)]
     from: Option<PathBuf>,
+    /// Save the prepared sheared state to this extended-XYZ file.
+    #[arg(long)]
+    save: Option<PathBuf>,
 }
 
 fn config(p: &Physics, phi: f64, rate: f64) -> run::RunConfig {
@@ -241,7 +244,12 @@ where
             .build()
             .map_err(|e| format!("cannot start {t} threads: {e}"))?
             .install(f),
-        None => f(),
+        // An explicit pool even by default: rayon loops called from outside
+        // a pool allocate now and then, and the step loop must not.
+        None => rayon::ThreadPoolBuilder::new()
+            .build()
+            .map_err(|e| format!("cannot start the thread pool: {e}"))?
+            .install(f),
     }
 }
 
@@ -314,6 +322,7 @@ fn main() -> ExitCode {
             rate: a.rate,
             from: a.from,
             skin: a.skin,
+            save: a.save,
         })
         .map(|v| v.to_string()),
     };

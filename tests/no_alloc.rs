@@ -1,0 +1,94 @@
+//! The step loop allocates nothing: after a warm-up, 1000 Heun and 1000
+//! Euler steps, neighbour rebuilds included, make no heap allocation (a
+//! counting global allocator; this file is its own test binary).
+//!
+//! The loop runs inside a rayon pool (`install`): called from a thread
+//! outside the pool, every parallel loop injects a job into rayon's global
+//! queue, which allocates a 1.5 kB block every 63 injections.
+#![allow(clippy::unwrap_used, unsafe_code)]
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use jam::core::{Bidisperse, Harmonic, VerletList};
+use jam::integrate::{NoObserver, ShearDriver, ShearParams, stepper_by_name};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
+
+// SAFETY: forwards every call to the system allocator unchanged; only counts.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn steps_and_rebuilds_do_not_allocate() {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    pool.install(steps_and_rebuilds);
+}
+
+fn steps_and_rebuilds() {
+    let (p, bx) = Bidisperse::new(2048, 0.8433).seed(5).build().unwrap();
+    let mut d = ShearDriver::new(
+        p,
+        bx,
+        ShearParams::new(1e-3).dt(0.02),
+        Box::new(VerletList::new(Harmonic::default(), 0.3).unwrap()),
+        stepper_by_name("heun").unwrap(),
+    )
+    .unwrap();
+    d.run_steps(100, 0, &mut NoObserver).unwrap();
+    for integrator in ["heun", "euler"] {
+        let bx = d.current_box();
+        let mut e = ShearDriver::new(
+            d.particles.clone(),
+            bx,
+            ShearParams::new(2e-3),
+            Box::new(VerletList::new(Harmonic::default(), 0.3).unwrap()),
+            stepper_by_name(integrator).unwrap(),
+        )
+        .unwrap();
+        e.run_steps(1000, 0, &mut NoObserver).unwrap();
+        let rebuilds = e.rebuilds();
+        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        for _ in 0..1000 {
+            e.step_once().unwrap();
+        }
+        let allocated = ALLOCATIONS.load(Ordering::Relaxed) - before;
+        let rebuilt = e.rebuilds() - rebuilds;
+        assert!(
+            rebuilt > 0,
+            "{integrator}: no rebuild in the measured steps"
+        );
+        assert_eq!(
+            allocated, 0,
+            "{integrator}: {allocated} allocations in 1000 steps ({rebuilt} rebuilds)"
+        );
+        d.particles = e.particles;
+    }
+}

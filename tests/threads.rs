@@ -1,0 +1,58 @@
+//! Bit-identical trajectories for any thread count: 10^4 Euler steps (and
+//! 2000 Heun steps) at N = 2048 (four 512-particle chunks, so the work is
+//! split across threads) give the same bits on 1, 2 and 3 threads.
+#![allow(clippy::unwrap_used)]
+
+use jam::core::{Bidisperse, Harmonic, Particles, VerletList};
+use jam::integrate::{NoObserver, ShearDriver, ShearParams, stepper_by_name};
+
+fn run(threads: usize, integrator: &str, steps: u64) -> (Particles, u64) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let (p, bx) = Bidisperse::new(2048, 0.8433).seed(11).build().unwrap();
+        let field = || Box::new(VerletList::new(Harmonic::default(), 0.3).unwrap());
+        // Relax the random start's deep overlaps at a small dt first.
+        let mut d = ShearDriver::new(
+            p,
+            bx,
+            ShearParams::new(1e-3).dt(0.02),
+            field(),
+            stepper_by_name("heun").unwrap(),
+        )
+        .unwrap();
+        d.run_steps(100, 0, &mut NoObserver).unwrap();
+        let bx = d.current_box();
+        let mut d = ShearDriver::new(
+            d.particles,
+            bx,
+            ShearParams::new(1e-3),
+            field(),
+            stepper_by_name(integrator).unwrap(),
+        )
+        .unwrap();
+        d.run_steps(steps, 0, &mut NoObserver).unwrap();
+        (d.snapshot(), d.rebuilds())
+    })
+}
+
+#[test]
+fn euler_trajectories_are_bit_identical_for_1_2_3_threads() {
+    let (one, rebuilds) = run(1, "euler", 10_000);
+    assert!(rebuilds > 10, "only {rebuilds} rebuilds");
+    for threads in [2, 3] {
+        let (other, _) = run(threads, "euler", 10_000);
+        assert!(one == other, "{threads} threads differ from 1 thread");
+    }
+}
+
+#[test]
+fn heun_trajectories_are_bit_identical_for_1_2_3_threads() {
+    let (one, _) = run(1, "heun", 2000);
+    for threads in [2, 3] {
+        let (other, _) = run(threads, "heun", 2000);
+        assert!(one == other, "{threads} threads differ from 1 thread");
+    }
+}
