@@ -46,7 +46,7 @@ fn cost(c: &mut Criterion) {
         group.bench_with_input(BenchmarkId::new("heun_step", n), &n, |b, _| {
             b.iter(|| driver.run_steps(1, 0, &mut NoObserver).unwrap())
         });
-        let mut line = LineCorrelator::new(GridSpec::default().refine(4 * n));
+        let mut line = LineCorrelator::new(GridSpec::default().refine(jam::corr::MAX_GRID_N));
         group.bench_with_input(BenchmarkId::new("line_correlations", n), &n, |b, _| {
             b.iter(|| {
                 let mut acc = LineAccumulator::new();

@@ -110,3 +110,15 @@ fn dt_beyond_stability_is_caught_for_each_integrator() {
     d.run_steps(2000, 0, &mut NoObserver).unwrap();
     let _ = Heun::new();
 }
+
+/// Long-run soundness: N = 1024 through five strain units (five wraps of the
+/// Lees–Edwards offset, dozens of rebuilds) with the fast neighbour path,
+/// compared with the brute force every 250 steps, so that a stale list can
+/// never go unnoticed.
+#[test]
+fn fast_path_equals_brute_force_over_many_strain_units() {
+    let mut d = driver(1024, 0.8433, 1.4, 1e-2, 0.2, 0.0, "heun").unwrap();
+    run_checked(&mut d, 2500, 250).unwrap();
+    assert!(d.strain() >= 5.0 - 1e-12);
+    assert!(d.rebuilds() > 50, "{} rebuilds", d.rebuilds());
+}

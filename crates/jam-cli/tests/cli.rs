@@ -413,3 +413,75 @@ fn a_second_process_on_the_same_directory_is_refused() {
     run_ok(&["run", "--resume", dir.to_str().unwrap(), "--quiet"]);
     assert!(dir.join("summary.json").exists());
 }
+
+#[test]
+fn analyze_reproduces_the_pooled_correlations_of_a_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    // Frames exactly at the correlation frames (no transient), so analyze
+    // pools the same configurations the run did.
+    run_ok(&[
+        "run",
+        "--out",
+        dir.to_str().unwrap(),
+        "--n",
+        "256",
+        "--strain",
+        "1",
+        "--transient",
+        "0",
+        "--corr-every",
+        "0.1",
+        "--frames-every",
+        "0.1",
+        "--quiet",
+        "--centres",
+        "4",
+    ]);
+    let an = tmp.path().join("an");
+    run_ok(&[
+        "analyze",
+        dir.join("frames.xyz").to_str().unwrap(),
+        "--corr",
+        "--windows",
+        "--centres",
+        "4",
+        "--out",
+        an.to_str().unwrap(),
+    ]);
+    for file in ["corr.csv", "windows.csv"] {
+        let (h1, r1) = csv(&dir.join(file));
+        let (h2, r2) = csv(&an.join(file));
+        assert_eq!(h1, h2);
+        assert_eq!(r1.len(), r2.len(), "{file}");
+        for (a, b) in r1.iter().zip(&r2) {
+            for (x, y) in a.iter().zip(b) {
+                let (x, y): (f64, f64) = (x.parse().unwrap(), y.parse().unwrap());
+                assert!(
+                    (x - y).abs() <= 1e-9 * x.abs().max(1e-3),
+                    "{file}: {x} vs {y}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn analyze_reads_frames_from_other_programs() {
+    let tmp = tempfile::tempdir().unwrap();
+    // OVITO/LAMMPS-style columns: extra ones, another order, diameter, no ids.
+    let text = "3\nLattice=\"5.0 0.0 0.0 0.0 5.0 0.0 0.0 0.0 1.0\" Properties=type:I:1:pos:R:3:diameter:R:1:mass:R:1 Time=3.0\n\
+1 1.0 1.0 0.0 1.0 1.0\n2 1.9 1.0 0.0 1.4 1.0\n1 4.0 4.0 0.0 1.0 1.0\n";
+    std::fs::write(tmp.path().join("ovito.xyz"), text).unwrap();
+    let out = run_ok(&[
+        "analyze",
+        tmp.path().join("ovito.xyz").to_str().unwrap(),
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // One contact: r = 0.9 < d = 1.2; E = (1/2)(1 - 0.9/1.2)^2 / 3.
+    let e = 0.5 * (1.0f64 - 0.9 / 1.2).powi(2) / 3.0;
+    assert!((v[0]["E"].as_f64().unwrap() - e).abs() < 1e-15);
+    assert!((v[0]["z"].as_f64().unwrap() - 2.0 / 3.0).abs() < 1e-15);
+    assert_eq!(v[0]["rattlers"], 3);
+}
