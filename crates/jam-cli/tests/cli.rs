@@ -485,3 +485,62 @@ fn analyze_reads_frames_from_other_programs() {
     assert!((v[0]["z"].as_f64().unwrap() - 2.0 / 3.0).abs() < 1e-15);
     assert_eq!(v[0]["rattlers"], 3);
 }
+
+/// A full disk gives a clear error and leaves the last good checkpoint
+/// intact (a small tmpfs; skipped where mounting is not permitted).
+#[test]
+fn full_disk_keeps_the_last_good_checkpoint() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mnt = tmp.path().join("small");
+    std::fs::create_dir_all(&mnt).unwrap();
+    let mounted = Command::new("mount")
+        .args([
+            "-t",
+            "tmpfs",
+            "-o",
+            "size=200k",
+            "tmpfs",
+            mnt.to_str().unwrap(),
+        ])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !mounted {
+        eprintln!("skipped: cannot mount a tmpfs here");
+        return;
+    }
+    let dir = mnt.join("run");
+    let out = jam()
+        .args([
+            "run",
+            "--out",
+            dir.to_str().unwrap(),
+            "--n",
+            "1024",
+            "--strain",
+            "1",
+            "--transient",
+            "0.2",
+            "--checkpoint-every",
+            "0.2",
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    let ck: Result<serde_json::Value, _> = std::fs::read_to_string(dir.join("checkpoint.json"))
+        .map(|t| serde_json::from_str(&t).unwrap());
+    let lock_left = dir.join(".lock").exists();
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    Command::new("umount").arg(&mnt).status().unwrap();
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("No space left"), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    let ck = ck.expect("the last good checkpoint is still there");
+    assert!(ck["step"].as_u64().unwrap() > 0);
+    assert!(!lock_left, "lock left behind");
+    assert!(leftovers.is_empty(), "temporary files left behind");
+}
