@@ -16,7 +16,9 @@ use jam_corr::{
     Centres, GridSpec, LineAccumulator, LineCorrelator, WindowAccumulator, WindowCorrelator,
     WindowSpec,
 };
-use jam_integrate::{Frame, Observer, ObserverError, ShearDriver, ShearParams, stepper_by_name};
+use jam_integrate::{
+    Frame, Observer, ObserverError, ShearDriver, ShearParams, relax_overlaps, stepper_by_name,
+};
 use jam_observables::{STATICS_REQUEST, Statics, block_average, transport_coefficient};
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
@@ -446,11 +448,20 @@ fn initial_configuration(config: &RunConfig) -> Result<(Particles, LeesEdwardsBo
             p.sort_by_id();
             Ok((p, LeesEdwardsBox::new(frame.length, frame.strain)))
         }
-        None => Bidisperse::new(config.n, config.phi)
-            .ratio(config.ratio)
-            .seed(config.seed)
-            .build()
-            .map_err(|e| e.to_string()),
+        None => {
+            let (p, bx) = Bidisperse::new(config.n, config.phi)
+                .ratio(config.ratio)
+                .seed(config.seed)
+                .build()
+                .map_err(|e| e.to_string())?;
+            // Soft start: relax the near-coincident pairs of the random
+            // packing so the first sheared steps are far inside the bound.
+            let field =
+                VerletList::new(Harmonic::default(), config.skin).map_err(|e| e.to_string())?;
+            let (p, _) = relax_overlaps(p, bx, Box::new(field), config.dt, 0.1, 20_000)
+                .map_err(|e| format!("relaxing the random start: {e}"))?;
+            Ok((p, bx))
+        }
     }
 }
 

@@ -216,11 +216,28 @@ impl CellGrid {
         let (k, ni) = (k as i64, n as i64);
         let cy = ((p.y / self.width) as i64).min(ni - 1);
         for row in (cy - k)..=(cy + k) {
+            // Rows span fewer than n cells around p, so my is -1, 0 or 1.
             let my = row.div_euclid(ni) as i32;
             let row_j = row.rem_euclid(ni) as usize;
-            let xc = crate::geometry::wrap_coordinate(p.x - f64::from(my) * delta, l);
+            // Centre of the search in j's own frame: t = x - my delta,
+            // wrapped as xc = t - s L. p.x and delta lie in [0, L), so one
+            // add or subtract wraps t.
+            let t = p.x - f64::from(my) * delta;
+            let (xc, s) = if t < 0.0 {
+                let x = t + l;
+                if x < l { (x, -1) } else { (0.0, 0) }
+            } else if t >= l {
+                (t - l, 1)
+            } else {
+                (t, 0)
+            };
+            let shift_y = f64::from(my) * l;
             let cx = ((xc / self.width) as i64).min(ni - 1);
             for col in (cx - k)..=(cx + k) {
+                // Every particle of this column is seen through the same
+                // x-image: mx = floor(col / n) + s.
+                let mx = col.div_euclid(ni) as i32 + s;
+                let shift_x = f64::from(my) * delta + f64::from(mx) * l;
                 let cell = row_j * n + col.rem_euclid(ni) as usize;
                 let range = self.cell_start[cell] as usize..self.cell_start[cell + 1] as usize;
                 for &j in &self.cell_particles[range] {
@@ -228,8 +245,11 @@ impl CellGrid {
                     if Some(j) == skip {
                         continue;
                     }
-                    let dx0 = p.x - self.wrapped[j].x - f64::from(my) * delta;
-                    try_image(j, my, round_to_i32(dx0 / l));
+                    let q = self.wrapped[j];
+                    let sep = DVec2::new(p.x - q.x - shift_x, p.y - q.y - shift_y);
+                    if sep.length_squared() < r2_max {
+                        visit(j, sep, mx, my);
+                    }
                 }
             }
         }

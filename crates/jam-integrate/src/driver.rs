@@ -575,3 +575,39 @@ impl ShearDriver {
         p
     }
 }
+
+/// Relax the large overlaps of a random packing before it is sheared.
+///
+/// A uniformly random start has pairs at almost zero distance, whose forces
+/// move particles by up to `dt |F|` ~ 0.6 d_s in the first step at
+/// `dt = 0.2`: beyond the instability bound at large N, where the worst pair
+/// is worse. This runs the unsheared dynamics with Heun at `dt / 10` until
+/// one step at `dt` would move no particle by more than `max_step`
+/// (nonaffinely), or for at most `max_steps` small steps, and returns the
+/// relaxed particles (wrapped, in id order) with the small steps taken.
+/// The strain is untouched; the relaxation time is not counted as run time.
+///
+/// # Errors
+/// [`RunError`] if the relaxation itself fails.
+pub fn relax_overlaps(
+    particles: Particles,
+    bx: LeesEdwardsBox,
+    field: Box<dyn ForceField>,
+    dt: f64,
+    max_step: f64,
+    max_steps: u64,
+) -> Result<(Particles, u64), RunError> {
+    let small = dt / 10.0;
+    let params = ShearParams::new(0.0).dt(small);
+    let mut d = ShearDriver::new(particles, bx, params, field, Box::new(crate::Heun::new()))?;
+    let mut steps = 0;
+    while steps < max_steps {
+        d.run_steps(10, 0, &mut NoObserver)?;
+        steps += 10;
+        // One step at dt moves a particle by ~ (dt / small) times what a small step did.
+        if d.last_displacement() * (dt / small) <= max_step {
+            break;
+        }
+    }
+    Ok((d.snapshot(), steps))
+}

@@ -11,6 +11,6 @@ pub mod stepper;
 
 pub use driver::{
     DEFAULT_MAX_DISPLACEMENT, Frame, NoObserver, Observer, ObserverError, Observers, RunError,
-    RunSummary, ShearDriver, ShearParams,
+    RunSummary, ShearDriver, ShearParams, relax_overlaps,
 };
 pub use stepper::{Euler, Heun, StepContext, StepFailure, StepReport, Stepper, stepper_by_name};
