@@ -21,6 +21,14 @@ pub fn write_atomic(
         write(&mut w)?;
         let file = w.into_inner().map_err(|e| e.into_error())?;
         file.sync_all()?;
+        // Test hook: widen the window between writing and renaming, so that
+        // tests can kill the process inside a checkpoint write.
+        if let Some(ms) = std::env::var("JAM_TEST_SLOW_WRITE_MS")
+            .ok()
+            .and_then(|v| v.parse::<u64>().ok())
+        {
+            std::thread::sleep(std::time::Duration::from_millis(ms));
+        }
         fs::rename(&tmp, path)?;
         Ok(())
     })();

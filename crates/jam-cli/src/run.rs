@@ -373,7 +373,15 @@ pub fn start(config: RunConfig, opts: &RunOptions) -> Result<Value, String> {
         ));
     }
     fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    let _lock = DirLock::acquire(dir)?;
+    let lock = DirLock::acquire(dir)?;
+    begin(config, opts, lock)
+}
+
+/// A fresh run in a locked directory (also a resume of a run killed before
+/// its first checkpoint: the same parameters give the same bits).
+fn begin(config: RunConfig, opts: &RunOptions, _lock: DirLock) -> Result<Value, String> {
+    let dir = &opts.out;
+    let _ = fs::remove_file(dir.join("frames.xyz"));
     let (particles, bx) = initial_configuration(&config)?;
     let n_blocks = 1;
     let acc = Accumulated {
@@ -393,6 +401,16 @@ pub fn resume(opts: &RunOptions) -> Result<Value, String> {
     let dir = &opts.out;
     let path = dir.join("checkpoint.json");
     if !path.exists() {
+        // Killed before the first checkpoint: start over with the saved parameters.
+        let run = dir.join("run.json");
+        if run.exists() {
+            let lock = DirLock::acquire(dir)?;
+            let saved: Value = read_json(&run)?;
+            let config: RunConfig = serde_json::from_value(saved["config"].clone())
+                .map_err(|e| format!("{} is not a valid jam run.json: {e}", run.display()))?;
+            config.validate()?;
+            return begin(config, opts, lock);
+        }
         return Err(format!(
             "{} has no checkpoint.json to resume from",
             dir.display()

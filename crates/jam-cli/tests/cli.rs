@@ -544,3 +544,97 @@ fn full_disk_keeps_the_last_good_checkpoint() {
     assert!(!lock_left, "lock left behind");
     assert!(leftovers.is_empty(), "temporary files left behind");
 }
+
+/// SIGKILL at many points — before the first checkpoint, at random moments,
+/// and inside a checkpoint write — and resuming each time still gives the
+/// uninterrupted run's bits.
+#[test]
+fn sigkill_at_many_points_then_resume_is_bit_exact() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    let args = |dir: &Path, resume: bool| -> Vec<String> {
+        let mut v: Vec<String> = if resume {
+            vec!["run".into(), "--resume".into(), dir.display().to_string()]
+        } else {
+            vec!["run".into(), "--out".into(), dir.display().to_string()]
+        };
+        if !resume {
+            for s in [
+                "--n",
+                "256",
+                "--strain",
+                "3",
+                "--transient",
+                "0.5",
+                "--checkpoint-every",
+                "0.1",
+                "--centres",
+                "4",
+            ] {
+                v.push(s.into());
+            }
+        }
+        v.push("--quiet".into());
+        v
+    };
+    run_ok(
+        &args(&a, false)
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    // Deterministic "random" delays (ms), then kills inside checkpoint writes.
+    let delays = [3u64, 170, 60, 250, 20, 120];
+    let mut mid_write = 0;
+    for (k, &ms) in delays.iter().enumerate() {
+        // Killed before run.json existed: start again with the same command.
+        let started = b.join("run.json").exists();
+        let mut cmd = jam();
+        cmd.args(args(&b, started));
+        let slow = k >= 4;
+        if slow {
+            cmd.env("JAM_TEST_SLOW_WRITE_MS", "400");
+        }
+        let mut child = cmd.spawn().unwrap();
+        if slow {
+            // Kill while a temporary checkpoint file exists (mid-write).
+            let t0 = std::time::Instant::now();
+            while t0.elapsed().as_secs() < 30 {
+                let writing = std::fs::read_dir(&b).map(|d| {
+                    d.filter_map(|e| e.ok()).any(|e| {
+                        e.file_name()
+                            .to_string_lossy()
+                            .starts_with("checkpoint.json")
+                    }) && d_has_tmp(&b)
+                });
+                if writing.unwrap_or(false) {
+                    break;
+                }
+                std::thread::sleep(std::time::Duration::from_millis(2));
+            }
+        } else {
+            std::thread::sleep(std::time::Duration::from_millis(ms));
+        }
+        child.kill().unwrap();
+        child.wait().unwrap();
+        if b.join("summary.json").exists() {
+            break;
+        }
+    }
+    run_ok(
+        &args(&b, true)
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    same_results(&a, &b);
+}
+
+fn d_has_tmp(dir: &Path) -> bool {
+    std::fs::read_dir(dir)
+        .map(|d| {
+            d.filter_map(|e| e.ok())
+                .any(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        })
+        .unwrap_or(false)
+}
