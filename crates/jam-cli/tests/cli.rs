@@ -600,14 +600,8 @@ fn sigkill_at_many_points_then_resume_is_bit_exact() {
             // Kill while a temporary checkpoint file exists (mid-write).
             let t0 = std::time::Instant::now();
             while t0.elapsed().as_secs() < 30 {
-                let writing = std::fs::read_dir(&b).map(|d| {
-                    d.filter_map(|e| e.ok()).any(|e| {
-                        e.file_name()
-                            .to_string_lossy()
-                            .starts_with("checkpoint.json")
-                    }) && d_has_tmp(&b)
-                });
-                if writing.unwrap_or(false) {
+                if d_has_tmp(&b) {
+                    mid_write += 1;
                     break;
                 }
                 std::thread::sleep(std::time::Duration::from_millis(2));
@@ -627,14 +621,18 @@ fn sigkill_at_many_points_then_resume_is_bit_exact() {
             .map(String::as_str)
             .collect::<Vec<_>>(),
     );
+    assert!(mid_write >= 1, "no kill landed inside a checkpoint write");
     same_results(&a, &b);
 }
 
+/// Whether a checkpoint is being written (its temporary file exists).
 fn d_has_tmp(dir: &Path) -> bool {
     std::fs::read_dir(dir)
         .map(|d| {
-            d.filter_map(|e| e.ok())
-                .any(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+            d.filter_map(|e| e.ok()).any(|e| {
+                let name = e.file_name().to_string_lossy().to_string();
+                name.starts_with("checkpoint.") && name.ends_with(".tmp")
+            })
         })
         .unwrap_or(false)
 }
