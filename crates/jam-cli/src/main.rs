@@ -108,7 +108,7 @@ struct RunArgs {
     /// Shear rate gammadot.
     #[arg(long, default_value_t = 1e-3, allow_hyphen_values = true)]
     rate: f64,
-    /// Output directory (default: runs/run-<unix time>).
+    /// Output directory (default: `runs/run-<unix time>`).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Continue the run in this directory from its checkpoint.
