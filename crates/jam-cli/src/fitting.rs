@@ -7,15 +7,38 @@ use jam_fit::{
 };
 use serde_json::{Value, json};
 
-/// The fit of one run: JSON for `fit.json`, the summary entries, and the
-/// fitted curve for plots.
+/// The fit of one run: JSON for `fit.json` and the summary entries.
 pub struct RunFit {
     /// Everything, for `fit.json`.
     pub json: Value,
     /// The entries of `summary.json`'s `fit`.
     pub summary: Value,
-    /// The fitted model at the data's x (None when no fit was possible).
-    pub curve: Option<Vec<(f64, f64)>>,
+}
+
+/// The fitted curve at `x` from a run summary's `fit` entry (exp2 or exp1),
+/// for plotting; `None` without a fit.
+pub fn curve(fit: &Value, x: &[f64], l: f64) -> Option<Vec<(f64, f64)>> {
+    let g = |k: &str| fit.get(k).and_then(Value::as_f64);
+    match fit.get("model").and_then(Value::as_str)? {
+        "exp2" => {
+            let p = Exp2Params {
+                a: g("A")?,
+                xi: g("xi")?,
+                b: g("B")?,
+                ell: g("ell")?,
+            };
+            Some(x.iter().map(|&x| (x, exp2_model(x, &p, l))).collect())
+        }
+        "exp1" => {
+            let p = Exp1Params {
+                a: g("A")?,
+                xi: g("xi")?,
+                b_bar: g("Bbar")?,
+            };
+            Some(x.iter().map(|&x| (x, exp1_model(x, &p, l))).collect())
+        }
+        _ => None,
+    }
 }
 
 /// The points of g usable for a fit: finite values at `x > 0`.
@@ -111,7 +134,6 @@ pub fn fit_with_jackknife(line: &LineCorrelations, blocks: &[LineAccumulator], l
             return RunFit {
                 json: json!({ "error_message": msg }),
                 summary: json!({ "model": Value::Null, "error_message": msg }),
-                curve: None,
             };
         }
     };
@@ -149,7 +171,7 @@ pub fn fit_with_jackknife(line: &LineCorrelations, blocks: &[LineAccumulator], l
         let col: Vec<f64> = samples.iter().map(|s| s[k]).collect();
         jackknife_error(&col).ok().filter(|e| e.is_finite())
     };
-    let (summary, curve) = match &chosen {
+    let summary = match &chosen {
         Chosen::Exp2(r) => {
             let p = r.params;
             let s = json!({
@@ -164,7 +186,7 @@ pub fn fit_with_jackknife(line: &LineCorrelations, blocks: &[LineAccumulator], l
                 "jackknife_blocks": loo.len(),
                 "range": [r.range.0, r.range.1],
             });
-            (s, x.iter().map(|&x| (x, exp2_model(x, &p, l))).collect())
+            s
         }
         Chosen::Exp1(r) => {
             let p = r.params;
@@ -180,7 +202,7 @@ pub fn fit_with_jackknife(line: &LineCorrelations, blocks: &[LineAccumulator], l
                 "jackknife_blocks": loo.len(),
                 "range": [r.range.0, r.range.1],
             });
-            (s, x.iter().map(|&x| (x, exp1_model(x, &p, l))).collect())
+            s
         }
     };
     let mut full = outcome_json(&outcome);
@@ -188,6 +210,5 @@ pub fn fit_with_jackknife(line: &LineCorrelations, blocks: &[LineAccumulator], l
     RunFit {
         json: full,
         summary,
-        curve: Some(curve),
     }
 }

@@ -6,7 +6,6 @@ use std::path::Path;
 use jam_corr::{LineCorrelations, WindowCorrelations};
 use plotters::prelude::*;
 
-use crate::fitting::RunFit;
 use crate::run::SampleRow;
 
 /// One curve: name, points, whether drawn as points (else a line).
@@ -124,13 +123,13 @@ pub fn plot(
     root.present().map_err(|e| err(e.to_string()))
 }
 
-/// The plots of one run.
-pub fn run_plots(
+/// The correlation plots of one run: g(x) with the fitted curve, g_x and
+/// g_y, C_rot and C_div.
+pub fn corr_plots(
     dir: &Path,
-    samples: &[SampleRow],
     line: &LineCorrelations,
     windows: &WindowCorrelations,
-    fit: &RunFit,
+    curve: Option<Vec<(f64, f64)>>,
     l: f64,
 ) -> Result<(), String> {
     let half: Vec<usize> = (0..line.x.len())
@@ -142,10 +141,10 @@ pub fn run_plots(
         points: pick(&line.g),
         markers: true,
     }];
-    if let Some(c) = &fit.curve {
+    if let Some(c) = curve {
         g_series.push(Series {
             name: "fit",
-            points: c.clone(),
+            points: c,
             markers: false,
         });
     }
@@ -202,7 +201,11 @@ pub fn run_plots(
             },
         ],
         false,
-    )?;
+    )
+}
+
+/// The time series plots of one run: p and E against strain.
+pub fn timeseries_plots(dir: &Path, samples: &[SampleRow]) -> Result<(), String> {
     let ts =
         |f: fn(&SampleRow) -> f64| samples.iter().map(|s| (s.strain, f(s))).collect::<Vec<_>>();
     plot(

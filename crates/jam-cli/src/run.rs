@@ -258,6 +258,9 @@ pub struct Checkpoint {
     pub window_blocks: Vec<WindowAccumulator>,
     /// Correlation frames so far.
     pub corr_frames: u64,
+    /// Correlation frames left out because two centres shared a grid box.
+    #[serde(default)]
+    pub corr_skipped: u64,
     /// Bytes of `frames.xyz` written so far.
     pub frames_bytes: u64,
     /// Wall seconds spent so far.
@@ -292,6 +295,7 @@ struct Accumulated {
     line_blocks: Vec<LineAccumulator>,
     window_blocks: Vec<WindowAccumulator>,
     corr_frames: u64,
+    corr_skipped: u64,
     frames_bytes: u64,
 }
 
@@ -326,11 +330,25 @@ impl Observer for Due<'_> {
             let dv: Vec<DVec2> = f.forces.iter().map(|&x| x / f.k_d).collect();
             let nb = self.acc.line_blocks.len() as u64;
             let b = ((self.acc.corr_frames * nb) / self.n_corr_total.max(1)).min(nb - 1) as usize;
-            self.line
-                .add_frame(&mut self.acc.line_blocks[b], f.positions, &dv, &f.bx)?;
-            self.windows
-                .add_frame(&mut self.acc.window_blocks[b], f.positions, &dv, &f.bx)?;
-            self.acc.corr_frames += 1;
+            // Two centres in one grid box (a strong overlap) cannot be binned
+            // on the run's grid: that frame is left out of both correlations
+            // and counted, not silently dropped and not fatal to a long run.
+            match self
+                .line
+                .add_frame(&mut self.acc.line_blocks[b], f.positions, &dv, &f.bx)
+            {
+                Ok(()) => {
+                    self.windows.add_frame(
+                        &mut self.acc.window_blocks[b],
+                        f.positions,
+                        &dv,
+                        &f.bx,
+                    )?;
+                    self.acc.corr_frames += 1;
+                }
+                Err(jam_corr::CorrError::Collision { .. }) => self.acc.corr_skipped += 1,
+                Err(e) => return Err(e.into()),
+            }
         }
         if self.frame {
             let order = f.particles.index_of_ids();
@@ -389,6 +407,7 @@ fn begin(config: RunConfig, opts: &RunOptions, _lock: DirLock) -> Result<Value, 
         line_blocks: vec![LineAccumulator::new(); n_blocks],
         window_blocks: vec![WindowAccumulator::new(); n_blocks],
         corr_frames: 0,
+        corr_skipped: 0,
         frames_bytes: 0,
     };
     let driver = make_driver(&config, particles, bx)?;
@@ -448,6 +467,7 @@ pub fn resume(opts: &RunOptions) -> Result<Value, String> {
         line_blocks: ck.line_blocks,
         window_blocks: ck.window_blocks,
         corr_frames: ck.corr_frames,
+        corr_skipped: ck.corr_skipped,
         frames_bytes: ck.frames_bytes,
     };
     execute(config, driver, acc, ck.elapsed_seconds, opts)
@@ -531,6 +551,7 @@ fn checkpoint(
         line_blocks: acc.line_blocks.clone(),
         window_blocks: acc.window_blocks.clone(),
         corr_frames: acc.corr_frames,
+        corr_skipped: acc.corr_skipped,
         frames_bytes: acc.frames_bytes,
         elapsed_seconds: elapsed,
     };
@@ -725,18 +746,33 @@ fn finish(dir: &Path, config: &RunConfig, length: f64, acc: &Accumulated) -> Res
     for b in &acc.window_blocks {
         pooled_windows.merge(b).map_err(|e| e.to_string())?;
     }
-    let line = pooled_line.result().map_err(|e| e.to_string())?;
-    let windows = pooled_windows.result().map_err(|e| e.to_string())?;
-    write_atomic(&dir.join("corr.csv"), |w| line.to_csv(w))?;
-    write_atomic(&dir.join("windows.csv"), |w| windows.to_csv(w))?;
-    let fit = fitting::fit_with_jackknife(&line, &acc.line_blocks, length);
-    write_json(&dir.join("fit.json"), &fit.json)?;
+    // Without any correlation frame (every one collided on the grid) the
+    // statics are still summarised; the correlation outputs say why they are missing.
+    let corr = pooled_line
+        .result()
+        .and_then(|l| pooled_windows.result().map(|w| (l, w)))
+        .map_err(|e| e.to_string());
+    let fit = match &corr {
+        Ok((line, windows)) => {
+            write_atomic(&dir.join("corr.csv"), |w| line.to_csv(w))?;
+            write_atomic(&dir.join("windows.csv"), |w| windows.to_csv(w))?;
+            let fit = fitting::fit_with_jackknife(line, &acc.line_blocks, length);
+            write_json(&dir.join("fit.json"), &fit.json)?;
+            fit.summary
+        }
+        Err(e) => json!({ "model": Value::Null, "error_message": format!("no correlations: {e}") }),
+    };
     let summary = json!({
         "n": config.n,
         "phi": config.phi,
         "rate": config.rate,
         "samples": acc.samples.len(),
         "corr_frames": acc.corr_frames,
+        "corr_frames_skipped": acc.corr_skipped,
+        "corr_warning": (acc.corr_skipped > 0).then(|| format!(
+            "{} correlation frames were left out: two particle centres shared a grid box; use a smaller --grid-h",
+            acc.corr_skipped
+        )),
         "E": measurement(&col(|r| r.energy)),
         "p": measurement(&p),
         "sigma": measurement(&sigma),
@@ -744,9 +780,14 @@ fn finish(dir: &Path, config: &RunConfig, length: f64, acc: &Accumulated) -> Res
         "z_nr": measurement(&col(|r| r.z_nr)),
         "p_over_rate": transport(&p),
         "sigma_over_rate": transport(&sigma),
-        "fit": fit.summary,
+        "fit": fit,
     });
     write_json(&dir.join("summary.json"), &summary)?;
-    plots::run_plots(dir, &acc.samples, &line, &windows, &fit, length)?;
+    plots::timeseries_plots(dir, &acc.samples)?;
+    if let Ok((line, windows)) = &corr {
+        let (x, _) = fitting::fit_points(line);
+        let curve = fitting::curve(&summary["fit"], &x, length);
+        plots::corr_plots(dir, line, windows, curve, length)?;
+    }
     Ok(summary)
 }

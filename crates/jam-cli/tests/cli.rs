@@ -636,3 +636,24 @@ fn d_has_tmp(dir: &Path) -> bool {
         })
         .unwrap_or(false)
 }
+
+/// A grid too coarse for one centre per box: every correlation frame is
+/// left out and counted, the statics are still summarised, nothing panics.
+#[test]
+fn grid_collisions_are_counted_not_fatal() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    small_run(&dir, &["--grid-h", "3"]);
+    let s = json(&dir.join("summary.json"));
+    assert!(s["corr_frames_skipped"].as_u64().unwrap() > 0);
+    assert_eq!(s["corr_frames"], 0);
+    assert!(s["corr_warning"].as_str().unwrap().contains("--grid-h"));
+    assert!(
+        s["fit"]["error_message"]
+            .as_str()
+            .unwrap()
+            .contains("no correlations")
+    );
+    assert!(s["p"]["mean"].as_f64().unwrap() > 0.0);
+    assert!(!dir.join("corr.csv").exists());
+}
