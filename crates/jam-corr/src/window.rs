@@ -519,7 +519,12 @@ impl Annuli {
             return;
         }
         let rho = rho2.sqrt();
-        let k = (rho / self.dr) as usize;
+        // The default dr = 1 needs no division (same bin, exactly).
+        let k = if self.dr == 1.0 {
+            rho as usize
+        } else {
+            (rho / self.dr) as usize
+        };
         if k >= self.count {
             return;
         }
