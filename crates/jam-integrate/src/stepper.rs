@@ -141,6 +141,59 @@ fn check_stable(max_disp: f64, bound: f64) -> Result<StepReport, StepFailure> {
     }
 }
 
+/// One parallel sweep over the particles: `out[i] = update(i, out[i]).0`,
+/// keeping per chunk the largest nonaffine displacement `|update(..).1|`
+/// (NaN as soon as a displacement or a new coordinate is not finite) in
+/// `partial`, in fixed chunks so that the result is the same for any
+/// number of threads.
+fn sweep(
+    out: &mut [DVec2],
+    partial: &mut [f64],
+    update: impl Fn(usize, DVec2) -> (DVec2, DVec2) + Sync,
+) {
+    out.par_chunks_mut(CHUNK)
+        .zip(partial.par_iter_mut())
+        .enumerate()
+        .for_each(|(c, (out, worst))| {
+            let mut m = 0.0f64;
+            for (k, slot) in out.iter_mut().enumerate() {
+                let (r_new, step_nonaffine) = update(c * CHUNK + k, *slot);
+                *slot = r_new;
+                let d = step_nonaffine.length();
+                if d.is_nan() || !r_new.is_finite() {
+                    m = f64::NAN;
+                    break;
+                }
+                m = m.max(d);
+            }
+            *worst = m;
+        });
+}
+
+/// The explicit Euler update `r + dt [u(y) + F/k_d]` of particle `i`, with
+/// its nonaffine part (the Euler step and the Heun predictor).
+#[inline]
+fn euler_update(
+    pos: &[DVec2],
+    forces: &[DVec2],
+    ctx: &StepContext,
+) -> impl Fn(usize, DVec2) -> (DVec2, DVec2) + Sync {
+    let (dt, rate, inv_kd, half_l) = (
+        ctx.dt,
+        ctx.shear_rate,
+        1.0 / ctx.k_d,
+        0.5 * ctx.box_start.length,
+    );
+    move |i, _| {
+        let r = pos[i];
+        let step_nonaffine = forces[i] * (dt * inv_kd);
+        (
+            r + DVec2::new(dt * rate * (r.y - half_l), 0.0) + step_nonaffine,
+            step_nonaffine,
+        )
+    }
+}
+
 impl Stepper for Euler {
     fn name(&self) -> &'static str {
         "euler"
@@ -168,36 +221,11 @@ impl Stepper for Euler {
             Request::FORCES,
             &mut self.forces,
         )?;
-        let (dt, rate, inv_kd, half_l) = (
-            ctx.dt,
-            ctx.shear_rate,
-            1.0 / ctx.k_d,
-            0.5 * ctx.box_start.length,
+        sweep(
+            &mut self.next,
+            &mut self.partial,
+            euler_update(&particles.pos, &self.forces, ctx),
         );
-        let (pos, forces) = (&particles.pos, &self.forces);
-        self.next
-            .par_chunks_mut(CHUNK)
-            .zip(self.partial.par_iter_mut())
-            .enumerate()
-            .for_each(|(c, (out, worst))| {
-                let mut m = 0.0f64;
-                for (k, r_new) in out.iter_mut().enumerate() {
-                    let i = c * CHUNK + k;
-                    let r = pos[i];
-                    let step_nonaffine = forces[i] * (dt * inv_kd);
-                    *r_new = r + DVec2::new(dt * rate * (r.y - half_l), 0.0) + step_nonaffine;
-                    let d = step_nonaffine.length();
-                    m = if d.is_nan() || !r_new.is_finite() {
-                        f64::NAN
-                    } else {
-                        m.max(d)
-                    };
-                    if m.is_nan() {
-                        break;
-                    }
-                }
-                *worst = m;
-            });
         let report = check_stable(max_with_nan(&self.partial), max_displacement)?;
         std::mem::swap(&mut particles.pos, &mut self.next);
         Ok(report)
@@ -238,27 +266,13 @@ impl Stepper for Heun {
             Request::FORCES,
             &mut self.forces,
         )?;
-        // Predictor: one sweep. Its displacement is an Euler step's, held to
-        // the same bound, so a wildly unstable step stops here.
-        {
-            let (pos, forces) = (&particles.pos, &self.forces);
-            self.star
-                .par_chunks_mut(CHUNK)
-                .zip(self.partial.par_iter_mut())
-                .enumerate()
-                .for_each(|(c, (out, worst))| {
-                    let mut m = 0.0f64;
-                    for (k, r_star) in out.iter_mut().enumerate() {
-                        let i = c * CHUNK + k;
-                        let r = pos[i];
-                        let step_nonaffine = forces[i] * (dt * inv_kd);
-                        *r_star = r + DVec2::new(dt * rate * (r.y - half_l), 0.0) + step_nonaffine;
-                        let d = step_nonaffine.length();
-                        m = if d.is_nan() { f64::NAN } else { m.max(d) };
-                    }
-                    *worst = m;
-                });
-        }
+        // Predictor: an Euler step, held to the same bound, so that a wildly
+        // unstable step stops here.
+        sweep(
+            &mut self.star,
+            &mut self.partial,
+            euler_update(&particles.pos, &self.forces, ctx),
+        );
         check_stable(max_with_nan(&self.partial), max_displacement)?;
         field.compute(
             particles,
@@ -267,37 +281,17 @@ impl Stepper for Heun {
             Request::FORCES,
             &mut self.forces_star,
         )?;
-        // Corrector: one sweep, writing r(t+dt) over r* (each entry is read
-        // before it is overwritten).
+        // Corrector, writing r(t+dt) over r* (each entry is read before it is
+        // overwritten); the affine term uses the predictor's unwrapped y*.
         {
             let (pos, forces, forces_star) = (&particles.pos, &self.forces, &self.forces_star);
             let half_dt = 0.5 * dt;
-            self.star
-                .par_chunks_mut(CHUNK)
-                .zip(self.partial.par_iter_mut())
-                .enumerate()
-                .for_each(|(c, (out, worst))| {
-                    let mut m = 0.0f64;
-                    for (k, slot) in out.iter_mut().enumerate() {
-                        let i = c * CHUNK + k;
-                        let r = pos[i];
-                        let y_star = slot.y;
-                        let affine = half_dt * rate * ((r.y - half_l) + (y_star - half_l));
-                        let step_nonaffine = (forces[i] + forces_star[i]) * (half_dt * inv_kd);
-                        let r_new = r + DVec2::new(affine, 0.0) + step_nonaffine;
-                        *slot = r_new;
-                        let d = step_nonaffine.length();
-                        m = if d.is_nan() || !r_new.is_finite() {
-                            f64::NAN
-                        } else {
-                            m.max(d)
-                        };
-                        if m.is_nan() {
-                            break;
-                        }
-                    }
-                    *worst = m;
-                });
+            sweep(&mut self.star, &mut self.partial, |i, r_star| {
+                let r = pos[i];
+                let affine = half_dt * rate * ((r.y - half_l) + (r_star.y - half_l));
+                let step_nonaffine = (forces[i] + forces_star[i]) * (half_dt * inv_kd);
+                (r + DVec2::new(affine, 0.0) + step_nonaffine, step_nonaffine)
+            });
         }
         let report = check_stable(max_with_nan(&self.partial), max_displacement)?;
         std::mem::swap(&mut particles.pos, &mut self.star);
