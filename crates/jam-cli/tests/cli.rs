@@ -181,7 +181,13 @@ fn resume_after_sigkill_equals_uninterrupted_bit_for_bit() {
         ]
     };
     run_ok(&args(&a).iter().map(String::as_str).collect::<Vec<_>>());
-    let mut child = jam().args(args(&b)).spawn().unwrap();
+    // Slow checkpoint writes (a sleep before the rename, results unchanged)
+    // keep the run going long enough on a fast machine to be killed mid-run.
+    let mut child = jam()
+        .args(args(&b))
+        .env("JAM_TEST_SLOW_WRITE_MS", "100")
+        .spawn()
+        .unwrap();
     // Kill once a checkpoint exists, in the middle of the run.
     let t0 = std::time::Instant::now();
     while !b.join("checkpoint.json").exists() && t0.elapsed().as_secs() < 60 {
@@ -392,7 +398,12 @@ fn wait_for(path: &Path) {
 fn a_second_process_on_the_same_directory_is_refused() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("run");
-    let mut first = jam().args(long_run_args(&dir)).spawn().unwrap();
+    // Slow checkpoint writes keep the first run alive on a fast machine.
+    let mut first = jam()
+        .args(long_run_args(&dir))
+        .env("JAM_TEST_SLOW_WRITE_MS", "50")
+        .spawn()
+        .unwrap();
     wait_for(&dir.join("checkpoint.json"));
     let out = jam()
         .args(["run", "--resume", dir.to_str().unwrap(), "--quiet"])
@@ -583,15 +594,18 @@ fn sigkill_at_many_points_then_resume_is_bit_exact() {
             .map(String::as_str)
             .collect::<Vec<_>>(),
     );
-    // Deterministic "random" delays (ms), then kills inside checkpoint writes.
-    let delays = [3u64, 170, 60, 250, 20, 120];
+    // A kill at once (before run.json), then two kills inside checkpoint
+    // writes (`None`), then deterministic "random" delays (ms). The
+    // mid-write kills come early so that a fast machine cannot finish the
+    // run before them.
+    let delays = [Some(3u64), None, None, Some(170), Some(60), Some(250)];
     let mut mid_write = 0;
-    for (k, &ms) in delays.iter().enumerate() {
+    for &delay in &delays {
         // Killed before run.json existed: start again with the same command.
         let started = b.join("run.json").exists();
         let mut cmd = jam();
         cmd.args(args(&b, started));
-        let slow = k >= 4;
+        let slow = delay.is_none();
         if slow {
             cmd.env("JAM_TEST_SLOW_WRITE_MS", "400");
         }
@@ -606,7 +620,7 @@ fn sigkill_at_many_points_then_resume_is_bit_exact() {
                 }
                 std::thread::sleep(std::time::Duration::from_millis(2));
             }
-        } else {
+        } else if let Some(ms) = delay {
             std::thread::sleep(std::time::Duration::from_millis(ms));
         }
         child.kill().unwrap();

@@ -158,7 +158,9 @@ fn long_cascade_at_full_size_is_fast() {
     assert_eq!(r.contacts_remaining, 0);
     assert_eq!(r.z_nr, 0.0);
     approx::assert_relative_eq!(r.z, 2.0 * contacts.len() as f64 / n as f64);
-    assert!(elapsed.as_secs_f64() < 2.0, "took {elapsed:?}");
+    // The naive algorithm needs ~N^2/2 = 3e10 operations here; one queue
+    // pass takes milliseconds. The bound is loose for shared CI machines.
+    assert!(elapsed.as_secs_f64() < 10.0, "took {elapsed:?}");
 }
 
 #[test]
