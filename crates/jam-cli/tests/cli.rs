@@ -594,21 +594,28 @@ fn sigkill_at_many_points_then_resume_is_bit_exact() {
             .map(String::as_str)
             .collect::<Vec<_>>(),
     );
-    // A kill at once (before run.json), then two kills inside checkpoint
-    // writes (`None`), then deterministic "random" delays (ms). The
-    // mid-write kills come early so that a fast machine cannot finish the
-    // run before them.
-    let delays = [Some(3u64), None, None, Some(170), Some(60), Some(250)];
-    let mut mid_write = 0;
+    // A kill at once (before run.json), then three kills inside checkpoint
+    // writes (`None`), then 20 pseudo-random delays in [0, 300) ms (a fixed
+    // LCG, so a failure can be replayed). The mid-write kills come early so
+    // that a fast machine cannot finish the run before them.
+    let mut delays = vec![Some(3u64), None, None, None];
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    for _ in 0..20 {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        delays.push(Some((state >> 33) % 300));
+    }
+    let (mut mid_write, mut landed) = (0, 0);
     for &delay in &delays {
         // Killed before run.json existed: start again with the same command.
         let started = b.join("run.json").exists();
         let mut cmd = jam();
         cmd.args(args(&b, started));
         let slow = delay.is_none();
-        if slow {
-            cmd.env("JAM_TEST_SLOW_WRITE_MS", "400");
-        }
+        // Slower checkpoint writes (30 of them in the run) keep the run
+        // going through every kill; results are unchanged.
+        cmd.env("JAM_TEST_SLOW_WRITE_MS", if slow { "400" } else { "40" });
         let mut child = cmd.spawn().unwrap();
         if slow {
             // Kill while a temporary checkpoint file exists (mid-write).
@@ -623,12 +630,19 @@ fn sigkill_at_many_points_then_resume_is_bit_exact() {
         } else if let Some(ms) = delay {
             std::thread::sleep(std::time::Duration::from_millis(ms));
         }
+        if child.try_wait().unwrap().is_none() {
+            landed += 1;
+        }
         child.kill().unwrap();
         child.wait().unwrap();
         if b.join("summary.json").exists() {
             break;
         }
     }
+    assert!(
+        landed >= 20,
+        "only {landed} kills landed on a running process"
+    );
     run_ok(
         &args(&b, true)
             .iter()
@@ -670,4 +684,87 @@ fn grid_collisions_are_counted_not_fatal() {
     );
     assert!(s["p"]["mean"].as_f64().unwrap() > 0.0);
     assert!(!dir.join("corr.csv").exists());
+}
+
+/// Every file of a directory, by name, with its bytes.
+fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| {
+            (
+                e.file_name().to_string_lossy().to_string(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+/// A read-only file system (a tmpfs remounted read-only, which stops root
+/// too): a new run and a resume each fail with one clear line, the stopped
+/// run's files are untouched, and once writable again it resumes to the end.
+/// Skipped where mounting is not permitted.
+#[test]
+fn read_only_directory_gives_a_clear_error_and_loses_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mnt = tmp.path().join("ro");
+    std::fs::create_dir_all(&mnt).unwrap();
+    let mount = |opts: &str| {
+        Command::new("mount")
+            .args(["-t", "tmpfs", "-o", opts, "tmpfs", mnt.to_str().unwrap()])
+            .status()
+            .is_ok_and(|s| s.success())
+    };
+    if !mount("size=50m") {
+        eprintln!("skipped: cannot mount a tmpfs here");
+        return;
+    }
+    let dir = mnt.join("run");
+    // A run stopped by SIGTERM half way: a checkpoint to resume from.
+    let mut first = jam()
+        .args(long_run_args(&dir))
+        .env("JAM_TEST_SLOW_WRITE_MS", "50")
+        .spawn()
+        .unwrap();
+    wait_for(&dir.join("checkpoint.json"));
+    Command::new("kill")
+        .args(["-TERM", &first.id().to_string()])
+        .status()
+        .unwrap();
+    assert_eq!(first.wait().unwrap().code(), Some(1));
+    let before = snapshot(&dir);
+    let remount = |opts: &str| {
+        Command::new("mount")
+            .args(["-o", opts, mnt.to_str().unwrap()])
+            .status()
+            .is_ok_and(|s| s.success())
+    };
+    assert!(remount("remount,ro"), "cannot remount read-only");
+    let resumed = jam()
+        .args(["run", "--resume", dir.to_str().unwrap(), "--quiet"])
+        .output()
+        .unwrap();
+    let fresh = jam()
+        .args(["run", "--out", mnt.join("new").to_str().unwrap(), "--quiet"])
+        .output()
+        .unwrap();
+    let after = snapshot(&dir);
+    assert!(remount("remount,rw"), "cannot remount read-write");
+    let finished = jam()
+        .args(["run", "--resume", dir.to_str().unwrap(), "--quiet"])
+        .output()
+        .unwrap();
+    let done = dir.join("summary.json").exists();
+    Command::new("umount").arg(&mnt).status().unwrap();
+    for out in [&resumed, &fresh] {
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains("Read-only file system"), "{err}");
+    }
+    assert!(before == after, "a failed resume changed the run's files");
+    assert!(finished.status.success(), "{finished:?}");
+    assert!(done, "the resumed run did not finish");
 }
