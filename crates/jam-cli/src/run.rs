@@ -9,15 +9,16 @@ use std::time::Instant;
 
 use glam::DVec2;
 use jam_core::{
-    Bidisperse, Harmonic, LeesEdwardsBox, Particles, Species, VerletList, XyzFrame, read_frames,
-    write_frame,
+    Bidisperse, BuildState, Harmonic, LeesEdwardsBox, Particles, Species, VerletList, XyzFrame,
+    read_frames, write_frame,
 };
 use jam_corr::{
     Centres, GridSpec, LineAccumulator, LineCorrelator, WindowAccumulator, WindowCorrelator,
     WindowSpec,
 };
 use jam_integrate::{
-    Frame, Observer, ObserverError, ShearDriver, ShearParams, relax_overlaps, stepper_by_name,
+    Frame, Observer, ObserverError, RestartState, ShearDriver, ShearParams, relax_overlaps,
+    stepper_by_name,
 };
 use jam_observables::{STATICS_REQUEST, Statics, block_average, transport_coefficient};
 use serde::{Deserialize, Serialize};
@@ -265,6 +266,63 @@ pub struct Checkpoint {
     pub frames_bytes: u64,
     /// Wall seconds spent so far.
     pub elapsed_seconds: f64,
+    /// The neighbour build and the unwrapped positions, for a restart with
+    /// the uninterrupted run's bits from any step (absent in checkpoints of
+    /// older versions, which then resume from `x`, `y` with a fresh build).
+    #[serde(default)]
+    pub restart: Option<RestartCheckpoint>,
+}
+
+/// [`RestartState`] in a checkpoint: every array indexed by particle id.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct RestartCheckpoint {
+    /// Strain at the last neighbour build.
+    pub build_strain: f64,
+    /// Skin of that build.
+    pub build_skin: f64,
+    /// x at that build (wrapped).
+    pub build_x: Vec<f64>,
+    /// y at that build (wrapped).
+    pub build_y: Vec<f64>,
+    /// Current x, unwrapped since that build.
+    pub x: Vec<f64>,
+    /// Current y, unwrapped since that build.
+    pub y: Vec<f64>,
+}
+
+impl RestartCheckpoint {
+    fn from_state(r: RestartState) -> Self {
+        let split = |v: &[DVec2]| -> (Vec<f64>, Vec<f64>) {
+            (
+                v.iter().map(|p| p.x).collect(),
+                v.iter().map(|p| p.y).collect(),
+            )
+        };
+        let (build_x, build_y) = split(&r.build.positions);
+        let (x, y) = split(&r.positions);
+        Self {
+            build_strain: r.build.strain,
+            build_skin: r.build.skin,
+            build_x,
+            build_y,
+            x,
+            y,
+        }
+    }
+
+    fn state(&self) -> RestartState {
+        let join = |x: &[f64], y: &[f64]| -> Vec<DVec2> {
+            x.iter().zip(y).map(|(&x, &y)| DVec2::new(x, y)).collect()
+        };
+        RestartState {
+            build: BuildState {
+                positions: join(&self.build_x, &self.build_y),
+                strain: self.build_strain,
+                skin: self.build_skin,
+            },
+            positions: join(&self.x, &self.y),
+        }
+    }
 }
 
 const CHECKPOINT_VERSION: u32 = 1;
@@ -452,6 +510,11 @@ pub fn resume(opts: &RunOptions) -> Result<Value, String> {
     driver.step = ck.step;
     driver.time_origin = ck.time_origin;
     driver.set_last_displacement(ck.last_displacement);
+    if let Some(restart) = &ck.restart {
+        driver
+            .restore(&restart.state())
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+    }
     // frames.xyz may hold frames written after the checkpoint: drop them.
     let frames = dir.join("frames.xyz");
     if frames.exists() {
@@ -532,7 +595,7 @@ fn checkpoint(
     driver: &ShearDriver,
     acc: &Accumulated,
     elapsed: f64,
-) -> Result<(), String> {
+) -> Result<bool, String> {
     let snap = driver.snapshot();
     let ck = Checkpoint {
         version: CHECKPOINT_VERSION,
@@ -554,7 +617,9 @@ fn checkpoint(
         corr_skipped: acc.corr_skipped,
         frames_bytes: acc.frames_bytes,
         elapsed_seconds: elapsed,
+        restart: driver.restart_state().map(RestartCheckpoint::from_state),
     };
+    let has_restart = ck.restart.is_some();
     let value = serde_json::to_value(&ck).map_err(|e| e.to_string())?;
     write_atomic(&dir.join("checkpoint.json"), |w| {
         serde_json::to_writer(&mut *w, &value).map_err(std::io::Error::other)
@@ -566,7 +631,8 @@ fn checkpoint(
     frame.phi = frame.particles.packing_fraction(driver.length);
     write_atomic(&dir.join("checkpoint.xyz"), |mut w| {
         write_frame(&mut w, &frame).map_err(std::io::Error::other)
-    })
+    })?;
+    Ok(has_restart)
 }
 
 fn execute(
@@ -653,8 +719,11 @@ fn execute(
             || opts.stop_after.is_some_and(|k| s - steps_at_start >= k);
         if s.is_multiple_of(k_ckpt) || s == total || stop_now {
             let elapsed = elapsed_before + started.elapsed().as_secs_f64();
-            checkpoint(dir, &config, &driver, &acc, elapsed)?;
-            driver.rebuild_barrier();
+            if !checkpoint(dir, &config, &driver, &acc, elapsed)? {
+                // Without the build state in the checkpoint, a restart
+                // builds afresh: rebuild here too, so that it follows the bits.
+                driver.rebuild_barrier();
+            }
         }
         if s.is_multiple_of(64) || s == total {
             let secs = started.elapsed().as_secs_f64().max(1e-9);

@@ -158,6 +158,62 @@ fn resume_after_stop_equals_uninterrupted_bit_for_bit() {
     same_results(&a, &b);
 }
 
+/// A stop at any step (the path SIGINT and SIGTERM take), away from the
+/// periodic checkpoints, twice, and a real SIGTERM: each resume still ends
+/// with the uninterrupted run's bits, because the checkpoint carries the
+/// neighbour build and the unwrapped positions.
+#[test]
+fn resume_after_a_stop_at_any_step_equals_uninterrupted_bit_for_bit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b, c) = (
+        tmp.path().join("a"),
+        tmp.path().join("b"),
+        tmp.path().join("c"),
+    );
+    small_run(&a, &[]);
+    let mut args = vec!["run", "--out", b.to_str().unwrap(), "--stop-after", "3777"];
+    args.extend_from_slice(&SMALL[..11]);
+    let out = jam().args(&args).output().unwrap();
+    assert!(!out.status.success());
+    let step = json(&b.join("checkpoint.json"))["step"].as_u64().unwrap();
+    assert_eq!(step, 3777, "the stop did not land where asked");
+    let out = jam()
+        .args([
+            "run",
+            "--resume",
+            b.to_str().unwrap(),
+            "--quiet",
+            "--stop-after",
+            "1234",
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    run_ok(&["run", "--resume", b.to_str().unwrap(), "--quiet"]);
+    same_results(&a, &b);
+    // SIGTERM at whatever step the run has reached.
+    let mut args: Vec<&str> = vec!["run", "--out", c.to_str().unwrap()];
+    args.extend_from_slice(&SMALL[..11]);
+    let mut child = jam()
+        .args(&args)
+        .env("JAM_TEST_SLOW_WRITE_MS", "30")
+        .spawn()
+        .unwrap();
+    wait_for(&c.join("checkpoint.json"));
+    std::thread::sleep(std::time::Duration::from_millis(37));
+    Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert_eq!(
+        child.wait().unwrap().code(),
+        Some(1),
+        "the run ended before SIGTERM"
+    );
+    run_ok(&["run", "--resume", c.to_str().unwrap(), "--quiet"]);
+    same_results(&a, &c);
+}
+
 #[test]
 fn resume_after_sigkill_equals_uninterrupted_bit_for_bit() {
     let tmp = tempfile::tempdir().unwrap();

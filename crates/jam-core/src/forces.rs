@@ -197,6 +197,48 @@ pub trait ForceField: Send {
     fn rebuilds(&self) -> u64 {
         0
     }
+
+    /// The state of the last neighbour build, with the build's positions in
+    /// the particles' current memory order; `None` for a field that keeps no
+    /// such state (the default) or has not built yet. Saved in a checkpoint,
+    /// it lets [`restore_build`](Self::restore_build) repeat the build, so a
+    /// run restarted at any step follows the bits of the run never stopped.
+    fn build_state(&self) -> Option<BuildState> {
+        None
+    }
+
+    /// Repeat a build saved by [`build_state`](Self::build_state).
+    /// `particles` must hold the build's positions (any memory order; the
+    /// field reorders them exactly as that build did, ids staying with
+    /// their particles); the caller then moves the particles to their
+    /// current positions. The default forgets every cached structure
+    /// ([`invalidate`](Self::invalidate)), so the next `prepare` builds afresh.
+    ///
+    /// # Errors
+    /// [`CoreError`] for particles or a state inconsistent with the field.
+    fn restore_build(
+        &mut self,
+        particles: &mut Particles,
+        length: f64,
+        state: &BuildState,
+    ) -> Result<(), CoreError> {
+        let _ = (particles, length, state);
+        self.invalidate();
+        Ok(())
+    }
+}
+
+/// What a neighbour build depends on besides the particles' ids and
+/// diameters: see [`ForceField::build_state`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BuildState {
+    /// Positions at the build (wrapped into the box, as the build saw them).
+    pub positions: Vec<DVec2>,
+    /// Strain `gamma` at the build.
+    pub strain: f64,
+    /// Skin the build used (units of the small diameter; it may have been
+    /// widened for a large foreseen motion).
+    pub skin: f64,
 }
 
 pub(crate) fn check_lengths(

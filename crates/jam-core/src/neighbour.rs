@@ -38,7 +38,7 @@ use rayon::prelude::*;
 
 use crate::cells::CellGrid;
 use crate::error::{CoreError, ForceError};
-use crate::forces::{ForceField, PairSums, Request, StepHint, check_lengths};
+use crate::forces::{BuildState, ForceField, PairSums, Request, StepHint, check_lengths};
 use crate::geometry::LeesEdwardsBox;
 use crate::pair::{Harmonic, PairLaw};
 use crate::particles::Particles;
@@ -271,9 +271,18 @@ impl<P: PairLaw> VerletList<P> {
         let g = (hint.strain_ahead - bx.strain).abs();
         let needed = 1.25 * (2.0 * hint.displacement_ahead * (1.0 + g) + g * self.d_max);
         self.skin_used = self.skin.max(needed).min(0.5 * (bx.length - self.d_max));
+        particles.wrap(bx);
+        self.build(particles, bx);
+        Ok(())
+    }
+
+    /// The build proper, for wrapped positions and a chosen `skin_used`
+    /// (shared by [`rebuild`](Self::rebuild) and
+    /// [`restore_build`](ForceField::restore_build)).
+    fn build(&mut self, particles: &mut Particles, bx: &LeesEdwardsBox) {
+        let n = particles.len();
         let radius = self.d_max + self.skin_used;
         self.grid_len = bx.length;
-        particles.wrap(bx);
         self.grid
             .rebuild_with_ids(&particles.pos, &particles.id, bx, radius);
         if self.sort_on_rebuild {
@@ -335,7 +344,6 @@ impl<P: PairLaw> VerletList<P> {
         self.partials.resize_with(n_chunks, Partial::default);
         self.built = true;
         self.rebuilds += 1;
-        Ok(())
     }
 
     /// Reorder `particles` into the grid's cell order.
@@ -579,5 +587,42 @@ impl<P: PairLaw + 'static> ForceField for VerletList<P> {
 
     fn rebuilds(&self) -> u64 {
         self.rebuilds
+    }
+
+    fn build_state(&self) -> Option<BuildState> {
+        self.built.then(|| BuildState {
+            positions: self.ref_pos.clone(),
+            strain: self.build_strain,
+            skin: self.skin_used,
+        })
+    }
+
+    fn restore_build(
+        &mut self,
+        particles: &mut Particles,
+        length: f64,
+        state: &BuildState,
+    ) -> Result<(), CoreError> {
+        particles.validate()?;
+        let bx = LeesEdwardsBox::new(length, state.strain);
+        if !(state.skin.is_finite() && state.skin >= 0.0 && state.strain.is_finite()) {
+            return Err(CoreError::InvalidParameter {
+                name: "build state",
+                value: format!("skin {}, strain {}", state.skin, state.strain),
+                expected: "a finite skin >= 0 and a finite strain",
+            });
+        }
+        let n = particles.len();
+        if n >= MAX_PARTICLES || length < 2.0 * particles.max_diameter() {
+            // The ordinary build reports these.
+            return self.rebuild(particles, &bx, StepHint::default());
+        }
+        self.n = n;
+        self.d_max = self.law.cutoff(particles.max_diameter());
+        self.skin_used = state.skin.min(0.5 * (length - self.d_max));
+        // The positions are those the build saw, already wrapped: no wrap
+        // here, so the grid, the cell order and the list come out the same.
+        self.build(particles, &bx);
+        Ok(())
     }
 }

@@ -4,7 +4,8 @@
 
 use glam::DVec2;
 use jam_core::{
-    CoreError, ForceError, ForceField, LeesEdwardsBox, PairSums, Particles, Request, StepHint,
+    BuildState, CoreError, ForceError, ForceField, LeesEdwardsBox, PairSums, Particles, Request,
+    StepHint,
 };
 use thiserror::Error;
 
@@ -371,9 +372,10 @@ impl ShearDriver {
     }
 
     /// Make the force field rebuild its neighbour structures at the next
-    /// step. Runs that checkpoint call this at every checkpoint, so that a
-    /// run restarted from the checkpoint (which necessarily rebuilds) follows
-    /// the same bits as one that was never interrupted.
+    /// step. A run whose checkpoints cannot carry a [`RestartState`] (a
+    /// field without build state) calls this at every checkpoint, so that a
+    /// restart (which then necessarily rebuilds) follows the same bits as
+    /// the run that was never interrupted.
     pub fn rebuild_barrier(&mut self) {
         self.field.invalidate();
     }
@@ -566,6 +568,60 @@ impl ShearDriver {
             })
     }
 
+    /// What a checkpoint needs to continue this run bit for bit from the
+    /// current step (see [`restore`](Self::restore)); `None` when the force
+    /// field keeps no build state or has not built yet.
+    pub fn restart_state(&self) -> Option<RestartState> {
+        let build = self.field.build_state()?;
+        let order = self.particles.index_of_ids();
+        let by_id = |v: &[DVec2]| order.iter().map(|&k| v[k]).collect::<Vec<_>>();
+        Some(RestartState {
+            build: BuildState {
+                positions: by_id(&build.positions),
+                ..build
+            },
+            positions: by_id(&self.particles.pos),
+        })
+    }
+
+    /// Put the particles and the field back into a saved
+    /// [`RestartState`]: the build is repeated from its positions, then each
+    /// particle takes its saved (unwrapped) position. With the step count,
+    /// time origin and [`set_last_displacement`](Self::set_last_displacement)
+    /// also restored, the run continues with the bits of the run that was
+    /// never stopped. The driver's particles must carry the same ids
+    /// (`0..N`), diameters and species as the saved run.
+    ///
+    /// # Errors
+    /// [`RunError::InvalidParameter`] for a state of the wrong size or
+    /// non-finite values; [`RunError::Core`] when the field refuses it.
+    pub fn restore(&mut self, state: &RestartState) -> Result<(), RunError> {
+        let n = self.particles.len();
+        let ids_ok = self.particles.id.iter().all(|&id| (id as usize) < n);
+        let finite = state.positions.iter().all(|p| p.is_finite())
+            && state.build.positions.iter().all(|p| p.is_finite());
+        if state.positions.len() != n || state.build.positions.len() != n || !ids_ok || !finite {
+            return Err(RunError::InvalidParameter {
+                name: "restart state",
+                value: format!(
+                    "{} positions, {} build positions for {n} particles",
+                    state.positions.len(),
+                    state.build.positions.len()
+                ),
+                expected: "finite positions for every particle, ids 0..N",
+            });
+        }
+        for k in 0..n {
+            self.particles.pos[k] = state.build.positions[self.particles.id[k] as usize];
+        }
+        self.field
+            .restore_build(&mut self.particles, self.length, &state.build)?;
+        for k in 0..n {
+            self.particles.pos[k] = state.positions[self.particles.id[k] as usize];
+        }
+        Ok(())
+    }
+
     /// The particles with positions wrapped into the box, sorted by id (for
     /// writing frames and checkpoints).
     pub fn snapshot(&self) -> Particles {
@@ -574,6 +630,19 @@ impl ShearDriver {
         p.sort_by_id();
         p
     }
+}
+
+/// The state that, with the step count, lets a run restart bit for bit at
+/// any step: the force field's last neighbour build and the particles'
+/// positions as they are in memory (unwrapped since that build), both
+/// indexed by particle id. From [`ShearDriver::restart_state`], for
+/// [`ShearDriver::restore`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RestartState {
+    /// The last build, its positions indexed by id.
+    pub build: BuildState,
+    /// Current positions (not wrapped), indexed by id.
+    pub positions: Vec<DVec2>,
 }
 
 /// Relax the large overlaps of a random packing before it is sheared.

@@ -10,7 +10,7 @@ pub mod driver;
 pub mod stepper;
 
 pub use driver::{
-    DEFAULT_MAX_DISPLACEMENT, Frame, NoObserver, Observer, ObserverError, Observers, RunError,
-    RunSummary, ShearDriver, ShearParams, relax_overlaps,
+    DEFAULT_MAX_DISPLACEMENT, Frame, NoObserver, Observer, ObserverError, Observers, RestartState,
+    RunError, RunSummary, ShearDriver, ShearParams, relax_overlaps,
 };
 pub use stepper::{Euler, Heun, StepContext, StepFailure, StepReport, Stepper, stepper_by_name};

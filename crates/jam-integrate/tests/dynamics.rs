@@ -293,3 +293,53 @@ fn trajectories_do_not_depend_on_thread_count() {
     assert_eq!(one, run(2));
     assert_eq!(one, run(3));
 }
+
+/// A driver rebuilt from scratch at step k with `restore` (and the step
+/// count and look-ahead) follows the uninterrupted run bit for bit, for
+/// every k tried, with many neighbour rebuilds in between; without
+/// `restore` (a fresh build) it does not.
+#[test]
+fn restore_continues_bit_for_bit_from_any_step() {
+    let (p0, bx0) = Bidisperse::new(400, 0.8433).seed(11).build().unwrap();
+    let params = ShearParams::new(1e-2);
+    let mut whole = driver(p0.clone(), bx0, params, Box::new(Heun::new()));
+    whole.run_steps(1500, 0, &mut NoObserver).unwrap();
+    let mut fresh_differs = false;
+    for k in [1u64, 333, 777, 1001] {
+        let mut first = driver(p0.clone(), bx0, params, Box::new(Heun::new()));
+        first.run_steps(k, 0, &mut NoObserver).unwrap();
+        let state = first.restart_state().unwrap();
+        let resume = |with_state: bool| {
+            // What a checkpoint keeps: the snapshot (id order), the step
+            // count, the look-ahead, and the restart state.
+            let mut d = driver(first.snapshot(), bx0, params, Box::new(Heun::new()));
+            d.step = k;
+            d.set_last_displacement(first.last_displacement());
+            if with_state {
+                d.restore(&state).unwrap();
+            }
+            d.run_steps(1500 - k, 0, &mut NoObserver).unwrap();
+            d.snapshot()
+        };
+        assert_eq!(resume(true), whole.snapshot(), "restart at step {k}");
+        fresh_differs |= resume(false) != whole.snapshot();
+    }
+    assert!(whole.rebuilds() > 10, "{} rebuilds", whole.rebuilds());
+    assert!(fresh_differs, "a fresh build gave the same bits: the test shows nothing");
+}
+
+#[test]
+fn restore_rejects_a_state_of_the_wrong_size() {
+    let (p, bx) = Bidisperse::new(64, 0.8433).seed(2).build().unwrap();
+    let mut d = driver(p, bx, ShearParams::new(1e-2), Box::new(Euler::new()));
+    d.run_steps(10, 0, &mut NoObserver).unwrap();
+    let mut state = d.restart_state().unwrap();
+    state.positions.pop();
+    assert!(matches!(
+        d.restore(&state),
+        Err(RunError::InvalidParameter { .. })
+    ));
+    let mut state = d.restart_state().unwrap();
+    state.build.positions[3].x = f64::NAN;
+    assert!(d.restore(&state).is_err());
+}
