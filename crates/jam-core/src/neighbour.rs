@@ -15,8 +15,9 @@
 //!   while `2 a_max (1 + g) + g d_max < skin`. The check is evaluated inside
 //!   every force evaluation, so a stale list is reported, never used.
 //! - **Full list, owner computes.** Each particle sums the forces from its own
-//!   list in a fixed order, so forces do not depend on the thread count; the
-//!   pair sums are reduced over fixed-size chunks in a fixed order.
+//!   list in a fixed order (two partial sums, over its even and its odd
+//!   entries, then their sum), so forces do not depend on the thread count;
+//!   the pair sums are reduced over fixed-size chunks in a fixed order.
 //! - **Cell order.** At each rebuild the particles are sorted into cell order
 //!   (ids stay with them) so that neighbours are close in memory.
 //! - **Per-chunk lists.** Each fixed chunk of [`CHUNK`] particles owns its
@@ -415,28 +416,53 @@ fn run_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
         let p_i = pos[i];
         let r = ref_pos[k];
         moved2 = moved2.max((p_i - r - DVec2::new(g * (r.y - half_l), 0.0)).length_squared());
-        let mut f_i = DVec2::ZERO;
+        // Two partial sums, over the even and the odd entries, added at the
+        // end: a fixed order (the same bits for any thread count) that halves
+        // the dependency chain of the accumulation (~12% faster).
+        let mut acc = [DVec2::ZERO; 2];
         if FAST && !SUMS {
             // Branch-free: a listed pair that is not in contact gets a zero
             // factor (about half the entries are; a branch would mispredict).
-            // Coincident centres, never seen in practice, take the rare path.
+            // Coincident centres (never seen in practice) give 0 * inf = NaN
+            // in the sum, and only then is the particle redone on the rare
+            // path; a test per entry would cost ~8%.
             let row = &cx.table[usize::from(cx.class[i])];
-            for &e in entries {
+            let term = |e: u32| -> DVec2 {
                 let j = (e >> J_SHIFT) as usize;
                 let co = &row[((e >> CLASS_SHIFT) & 1) as usize];
                 let sep = p_i - pos[j] - cx.shifts[(e & IMAGE_MASK) as usize];
                 let r2 = sep.length_squared();
-                if r2 == 0.0 {
-                    let dir = if cx.ids[i] < cx.ids[j] { 1.0 } else { -1.0 };
-                    f_i.x += dir * cx.law.force(0.0, co.d_ij);
-                    continue;
-                }
                 let m = co.k_over_d * (1.0 / r2.sqrt() - co.inv_d);
-                f_i += sep * if r2 < co.rc2 { m } else { 0.0 };
+                sep * if r2 < co.rc2 { m } else { 0.0 }
+            };
+            // Two entries at a time: their square roots and divisions in one
+            // packed instruction each (they share one execution unit, the
+            // bottleneck once the accumulation chain is split; ~10%). Packed
+            // sqrt and division are IEEE operations: the bits of the scalar form.
+            let prep = |e: u32| -> (DVec2, f64, &Coef) {
+                let co = &row[((e >> CLASS_SHIFT) & 1) as usize];
+                let sep = p_i - pos[(e >> J_SHIFT) as usize] - cx.shifts[(e & IMAGE_MASK) as usize];
+                (sep, sep.length_squared(), co)
+            };
+            let mut pairs = entries.chunks_exact(2);
+            for two in &mut pairs {
+                let (sa, ra, ca) = prep(two[0]);
+                let (sb, rb, cb) = prep(two[1]);
+                let inv = (wide::f64x2::ONE / wide::f64x2::new([ra, rb]).sqrt()).to_array();
+                let ma = ca.k_over_d * (inv[0] - ca.inv_d);
+                let mb = cb.k_over_d * (inv[1] - cb.inv_d);
+                acc[0] += sa * if ra < ca.rc2 { ma } else { 0.0 };
+                acc[1] += sb * if rb < cb.rc2 { mb } else { 0.0 };
+            }
+            for &e in pairs.remainder() {
+                acc[0] += term(e);
+            }
+            if !(acc[0] + acc[1]).is_finite() {
+                acc = coincident_sum(cx, i, p_i, row, entries);
             }
         } else if FAST {
             let row = &cx.table[usize::from(cx.class[i])];
-            for &e in entries {
+            for (k, &e) in entries.iter().enumerate() {
                 let j = (e >> J_SHIFT) as usize;
                 let co = &row[((e >> CLASS_SHIFT) & 1) as usize];
                 let sep = p_i - pos[j] - cx.shifts[(e & IMAGE_MASK) as usize];
@@ -446,10 +472,9 @@ fn run_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
                         let r = r2.sqrt();
                         (sep * (co.k_over_d * (1.0 / r - co.inv_d)), r)
                     } else {
-                        let dir = if cx.ids[i] < cx.ids[j] { 1.0 } else { -1.0 };
-                        (DVec2::new(dir * cx.law.force(0.0, co.d_ij), 0.0), 0.0)
+                        (coincident_force(cx, i, j, co.d_ij), 0.0)
                     };
-                    f_i += f;
+                    acc[k & 1] += f;
                     if SUMS && i < j {
                         part.sums
                             .add_pair(cx.request, || cx.law.energy(r, co.d_ij), sep, f, i, j);
@@ -458,14 +483,14 @@ fn run_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
             }
         } else {
             let d_i = cx.diam[i];
-            for &e in entries {
+            for (k, &e) in entries.iter().enumerate() {
                 let j = (e >> J_SHIFT) as usize;
                 let sep = p_i - pos[j] - cx.shifts[(e & IMAGE_MASK) as usize];
                 let d_ij = 0.5 * (d_i + cx.diam[j]);
                 if let Some((f, r)) =
                     crate::forces::pair_force(cx.law, sep, d_ij, cx.ids[i], cx.ids[j])
                 {
-                    f_i += f;
+                    acc[k & 1] += f;
                     if SUMS && i < j {
                         part.sums
                             .add_pair(cx.request, || cx.law.energy(r, d_ij), sep, f, i, j);
@@ -473,9 +498,45 @@ fn run_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
                 }
             }
         }
+        let f_i = acc[0] + acc[1];
         *f_out = f_i;
     }
     part.moved2 = moved2;
+}
+
+/// The two partial sums of the branch-free loop for a particle whose list
+/// holds a pair with coincident centres (or a non-finite position): the
+/// same terms, with the coincident ones by [`coincident_force`].
+#[cold]
+fn coincident_sum<P: PairLaw>(
+    cx: &Ctx<'_, P>,
+    i: usize,
+    p_i: DVec2,
+    row: &[Coef; 2],
+    entries: &[u32],
+) -> [DVec2; 2] {
+    let mut acc = [DVec2::ZERO; 2];
+    for (k, &e) in entries.iter().enumerate() {
+        let j = (e >> J_SHIFT) as usize;
+        let co = &row[((e >> CLASS_SHIFT) & 1) as usize];
+        let sep = p_i - cx.pos[j] - cx.shifts[(e & IMAGE_MASK) as usize];
+        let r2 = sep.length_squared();
+        acc[k & 1] += if r2 == 0.0 {
+            coincident_force(cx, i, j, co.d_ij)
+        } else {
+            let m = co.k_over_d * (1.0 / r2.sqrt() - co.inv_d);
+            sep * if r2 < co.rc2 { m } else { 0.0 }
+        };
+    }
+    acc
+}
+
+/// Force on `i` from `j` at coincident centres (SPEC: the particle with the
+/// smaller id is pushed along `+x`, with magnitude `F(0)`).
+#[cold]
+fn coincident_force<P: PairLaw>(cx: &Ctx<'_, P>, i: usize, j: usize, d_ij: f64) -> DVec2 {
+    let dir = if cx.ids[i] < cx.ids[j] { 1.0 } else { -1.0 };
+    DVec2::new(dir * cx.law.force(0.0, d_ij), 0.0)
 }
 
 fn run_all<P: PairLaw, const FAST: bool, const SUMS: bool>(

@@ -297,3 +297,34 @@ fn builder_is_reproducible() {
     let l = jam_core::Bidisperse::new(262_144, 0.8433).box_length();
     assert!((l - 601.1).abs() < 0.05, "{l}");
 }
+
+/// Coincident pairs inside a crowded bidisperse packing, on the fast
+/// forces-only path (which detects them from the NaN they leave in the
+/// branch-free sum) and on the path with pair sums: both equal brute force.
+#[test]
+fn coincident_pairs_in_a_packing_on_every_fast_path() {
+    let (mut p, bx) = jam_core::Bidisperse::new(300, 0.9).seed(5).build().unwrap();
+    // Three coincident pairs, of both classes, at even and odd list slots.
+    for (a, b) in [(3usize, 10usize), (50, 51), (120, 200)] {
+        p.pos[b] = p.pos[a];
+    }
+    let (reference, _) = brute(&p, &bx);
+    let mut field = VerletList::new(Harmonic::default(), 0.3).unwrap();
+    let mut q = p.clone();
+    field.prepare(&mut q, &bx, StepHint::default()).unwrap();
+    let pos = q.pos.clone();
+    for request in [Request::FORCES, Request::ALL] {
+        let mut f = vec![DVec2::ZERO; q.len()];
+        field.compute(&q, &pos, &bx, request, &mut f).unwrap();
+        for (k, &id) in q.id.iter().enumerate() {
+            let want = reference[id as usize];
+            assert!(f[k].is_finite(), "{request:?}: particle {id}");
+            assert!(
+                (f[k] - want).length() < 1e-12,
+                "{request:?}: particle {id}: {} vs {}",
+                f[k],
+                want
+            );
+        }
+    }
+}

@@ -325,7 +325,10 @@ fn restore_continues_bit_for_bit_from_any_step() {
         fresh_differs |= resume(false) != whole.snapshot();
     }
     assert!(whole.rebuilds() > 10, "{} rebuilds", whole.rebuilds());
-    assert!(fresh_differs, "a fresh build gave the same bits: the test shows nothing");
+    assert!(
+        fresh_differs,
+        "a fresh build gave the same bits: the test shows nothing"
+    );
 }
 
 #[test]
