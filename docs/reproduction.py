@@ -1,0 +1,140 @@
+#!/usr/bin/env python3
+"""The comparison numbers of docs/reproduction.md, from a `jam sweep` directory.
+
+    python3 docs/reproduction.py runs/chain-65536 [--csv docs/reproduction-65536.csv]
+
+For every finished rate (a `summary.json`) of every phi it prints one
+markdown row: the fitted xi (and ell, B/A when exp2 held), r_max of C_rot
+and of C_div (annulus midpoints; the first local maximum that is the
+largest within +-3 bins, of C_rot itself and of a 3-bin running mean of C_div), the large-r ratio C_rot/C_div (mean over
+r >= 0.6 L/2), x_min of g_y(x) (grid points), the largest difference of the
+two diagonal correlations relative to max |g|, and p/gammadot; then the
+effective exponents (least-squares slopes of log quantity against
+log gammadot, and of log p/gammadot against log xi). Standard library only.
+"""
+
+import csv
+import json
+import math
+import os
+import sys
+
+
+def rows(path):
+    with open(path, newline="") as f:
+        return [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
+
+
+def slope(xs, ys):
+    """Least-squares slope of log y against log x (None with < 2 points)."""
+    pts = [(math.log(x), math.log(y)) for x, y in zip(xs, ys) if x > 0 and y and y > 0]
+    if len(pts) < 2:
+        return None
+    mx = sum(p[0] for p in pts) / len(pts)
+    my = sum(p[1] for p in pts) / len(pts)
+    sxx = sum((p[0] - mx) ** 2 for p in pts)
+    return sum((p[0] - mx) * (p[1] - my) for p in pts) / sxx if sxx > 0 else None
+
+
+def first_peak(w, key, half=3, smooth=3):
+    """r of the first local maximum of w[key] (with smooth = 3: of its 3-bin
+    running mean) that is the largest within +-half bins (the global maximum is not robust:
+    at large rates C_div creeps up again at r ~ L/3, within its noise)."""
+    v = [r[key] for r in w]
+    m = v if smooth == 1 else [
+        sum(v[max(0, k - 1):k + 2]) / len(v[max(0, k - 1):k + 2]) for k in range(len(v))
+    ]
+    for k in range(len(m)):
+        lo, hi = max(0, k - half), min(len(m), k + half + 1)
+        if m[k] == max(m[lo:hi]) and hi - k > half:
+            return w[k]["r"]
+    return w[max(range(len(v)), key=lambda k: v[k])]["r"]
+
+
+def one_run(d):
+    s = json.load(open(os.path.join(d, "summary.json")))
+    cfg = json.load(open(os.path.join(d, "run.json")))["config"]
+    length = math.sqrt(
+        cfg["n"] / 2 * math.pi / 4 * (1 + cfg["ratio"] ** 2) / cfg["phi"]
+    )
+    w = rows(os.path.join(d, "windows.csv"))
+    g = rows(os.path.join(d, "corr.csv"))
+    fit = s.get("fit", {})
+    r_rot = first_peak(w, "c_rot", smooth=1)
+    r_div = first_peak(w, "c_div")
+    far = [r["c_rot_over_c_div"] for r in w if r["r"] >= 0.6 * length / 2]
+    inner = [r for r in g if 0 < r["x"] < length / 2]
+    x_min = min(inner, key=lambda r: r["g_y"])["x"]
+    gmax = max(abs(r["g"]) for r in inner)
+    diag = max(abs(r["c_ne_se"] - r["c_se_ne"]) for r in inner) / gmax
+    return {
+        "phi": cfg["phi"],
+        "rate": cfg["rate"],
+        "n": cfg["n"],
+        "L": length,
+        "frames": s.get("corr_frames"),
+        "model": fit.get("model", "none"),
+        "xi": fit.get("xi"),
+        "xi_err": fit.get("xi_error"),
+        "ell": fit.get("ell"),
+        "ell_err": fit.get("ell_error"),
+        "B_over_A": fit.get("B_over_A"),
+        "exp2_status": fit.get("exp2_status", ""),
+        "r_max_rot": r_rot,
+        "r_max_div": r_div,
+        "rot_over_div_far": sum(far) / len(far) if far else None,
+        "x_min_gy": x_min,
+        "diag_diff": diag,
+        "p_over_rate": s["p_over_rate"]["mean"],
+        "p_over_rate_err": s["p_over_rate"]["error"],
+        "E": s["E"]["mean"],
+    }
+
+
+def fmt(v, f="{:.3g}"):
+    return "" if v is None else f.format(v)
+
+
+def main(argv):
+    if len(argv) < 2:
+        sys.exit(__doc__)
+    top = argv[1]
+    out_csv = argv[argv.index("--csv") + 1] if "--csv" in argv else None
+    runs = []
+    for phi_dir in sorted(os.listdir(top)):
+        p = os.path.join(top, phi_dir)
+        if not (phi_dir.startswith("phi-") and os.path.isdir(p)):
+            continue
+        for rate_dir in os.listdir(p):
+            d = os.path.join(p, rate_dir)
+            if os.path.exists(os.path.join(d, "summary.json")):
+                runs.append(one_run(d))
+    runs.sort(key=lambda r: (r["phi"], -abs(r["rate"])))
+    print("| phi | gammadot | frames | model | xi | r_max rot | r_max div | "
+          "C_rot/C_div (far) | x_min g_y | diag diff | p/gammadot |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in runs:
+        xi = f"{r['xi']:.3f}({r['xi_err']:.3f})" if r["xi"] else ""
+        print(f"| {r['phi']} | {r['rate']:g} | {r['frames']} | {r['model']} | {xi} | "
+              f"{r['r_max_rot']:g} | {r['r_max_div']:g} | {fmt(r['rot_over_div_far'])} | "
+              f"{r['x_min_gy']:.2f} | {r['diag_diff']:.3f} | {r['p_over_rate']:.4g} |")
+    for phi in sorted({r["phi"] for r in runs}):
+        sel = [r for r in runs if r["phi"] == phi]
+        rates = [abs(r["rate"]) for r in sel]
+        print(f"\nphi = {phi}, gammadot {min(rates):g} .. {max(rates):g}, effective exponents "
+              "(-d log q / d log gammadot):")
+        for q in ["xi", "r_max_rot", "r_max_div", "x_min_gy", "p_over_rate"]:
+            s = slope(rates, [r[q] for r in sel])
+            print(f"  {q}: {fmt(None if s is None else -s, '{:.3f}')}")
+        s = slope([r["xi"] for r in sel], [r["p_over_rate"] for r in sel])
+        print(f"  d log(p/gammadot) / d log xi: {fmt(s, '{:.3f}')}")
+    if out_csv:
+        keys = list(runs[0].keys())
+        with open(out_csv, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=keys)
+            w.writeheader()
+            w.writerows(runs)
+
+
+if __name__ == "__main__":
+    main(sys.argv)
