@@ -1,12 +1,20 @@
 #!/bin/bash
-# Same-run comparison: LAMMPS before, jam Euler, jam Heun, LAMMPS after.
+# Same-run comparison, jam against LAMMPS (../shared/peers/lammps/measure):
+# for each N and thread count, LAMMPS and jam Euler alternate REPEATS times
+# (LAMMPS first and last), then jam Heun once; one JSON line per point with
+# every figure, so the ratio can be taken against the neighbouring LAMMPS runs.
+# States: jam bench --n N --steps 10 --save /tmp/sN.xyz (once per N).
 J=${JAM:-target/release/jam}
-for n in 16384 65536 262144; do
-  for t in 1 2; do
-    L1=$(../shared/peers/lammps/measure --n $n --threads $t --steps 2000 2>/dev/null)
-    JE=$($J bench --n $n --from /tmp/s$n.xyz --threads $t --steps 2000 --integrator euler)
-    JH=$($J bench --n $n --from /tmp/s$n.xyz --threads $t --steps 1000 --integrator heun)
-    L2=$(../shared/peers/lammps/measure --n $n --threads $t --steps 2000 2>/dev/null)
-    echo "{\"n\":$n,\"threads\":$t,\"lammps_before\":$L1,\"jam_euler\":$JE,\"jam_heun\":$JH,\"lammps_after\":$L2}"
+REPEATS=${REPEATS:-3}
+for n in ${NS:-16384 65536 262144}; do
+  for t in ${THREADS:-1 2}; do
+    L="[$(../shared/peers/lammps/measure --n $n --threads $t --steps 2000 2>/dev/null)"
+    E="["
+    for r in $(seq $REPEATS); do
+      E="$E$($J bench --n $n --from /tmp/s$n.xyz --threads $t --steps 2000 --integrator euler),"
+      L="$L,$(../shared/peers/lammps/measure --n $n --threads $t --steps 2000 2>/dev/null)"
+    done
+    H=$($J bench --n $n --from /tmp/s$n.xyz --threads $t --steps 1000 --integrator heun)
+    echo "{\"n\":$n,\"threads\":$t,\"lammps\":$L],\"jam_euler\":${E%,}],\"jam_heun\":$H}"
   done
 done

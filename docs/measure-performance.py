@@ -1,0 +1,22 @@
+#!/usr/bin/env python3
+"""Summarise the JSON lines of measure-performance.sh (stdin) as a markdown table:
+jam Euler's ratio to the mean of the two LAMMPS runs around it (median over
+the repeats, and the range), Heun per force evaluation against LAMMPS's mean."""
+import json, statistics, sys
+
+print("| N | threads | LAMMPS Euler (runs) | jam Euler (runs) | ratio, median (range) | jam Heun | Heun per evaluation / LAMMPS | peak RSS B/particle (Euler / Heun) | rebuilds per 1000 steps (jam / LAMMPS) |")
+print("|---|---|---|---|---|---|---|---|---|")
+for line in sys.stdin:
+    d = json.loads(line)
+    lam = [x["particle_steps_per_s"] for x in d["lammps"]]
+    eul = [x["particle_steps_per_s"] for x in d["jam_euler"]]
+    ratios = [e / ((lam[k] + lam[k + 1]) / 2) for k, e in enumerate(eul)]
+    h = d["jam_heun"]
+    lmean = statistics.mean(lam)
+    lreb = 1000 * d["lammps"][0]["neighbour_builds_total"] / (2 * d["lammps"][0]["steps"])
+    print(f"| {d['n']} | {d['threads']} | {' / '.join(f'{x:.3g}' for x in lam)} | "
+          f"{' / '.join(f'{x:.3g}' for x in eul)} | **{statistics.median(ratios):.2f}** "
+          f"({min(ratios):.2f}–{max(ratios):.2f}) | {h['particle_steps_per_s']:.3g} | "
+          f"{2 * h['particle_steps_per_s'] / lmean:.2f} | "
+          f"{d['jam_euler'][0]['peak_rss_bytes_per_particle']:.0f} / {h['peak_rss_bytes_per_particle']:.0f} | "
+          f"{d['jam_euler'][0]['rebuilds_per_1000_steps']:.1f} / {lreb:.0f} |")
