@@ -182,8 +182,27 @@ impl CellGrid {
         skip: Option<usize>,
         mut visit: impl FnMut(usize, DVec2, i32, i32),
     ) {
-        let (l, delta, n) = (self.length, self.offset, self.n);
         let r2_max = radius * radius;
+        self.for_each_candidate(p, radius, skip, |j, sep, mx, my| {
+            if sep.length_squared() < r2_max {
+                visit(j, sep, mx, my);
+            }
+        });
+    }
+
+    /// As [`for_each_image_within`](Self::for_each_image_within), but
+    /// `visit` sees every candidate image of the cells searched, also those
+    /// farther than `radius` (a superset; the caller tests the distance).
+    /// For a caller that makes its own, finer distance test without a
+    /// branch: one test per candidate instead of two, neither mispredicted.
+    pub fn for_each_candidate(
+        &self,
+        p: DVec2,
+        radius: f64,
+        skip: Option<usize>,
+        mut visit: impl FnMut(usize, DVec2, i32, i32),
+    ) {
+        let (l, delta, n) = (self.length, self.offset, self.n);
         let k = ((radius * (1.0 + CELL_SLACK) / self.width).ceil() as usize).max(1);
         let mut try_image = |j: usize, my: i32, mx: i32| {
             let q = self.wrapped[j];
@@ -191,9 +210,7 @@ impl CellGrid {
                 p.x - q.x - f64::from(my) * delta - f64::from(mx) * l,
                 p.y - q.y - f64::from(my) * l,
             );
-            if sep.length_squared() < r2_max {
-                visit(j, sep, mx, my);
-            }
+            visit(j, sep, mx, my);
         };
         if n == 1 || 2 * k + 1 > n {
             // Small box: every particle, the three image rows, and the three
@@ -246,10 +263,12 @@ impl CellGrid {
                         continue;
                     }
                     let q = self.wrapped[j];
-                    let sep = DVec2::new(p.x - q.x - shift_x, p.y - q.y - shift_y);
-                    if sep.length_squared() < r2_max {
-                        visit(j, sep, mx, my);
-                    }
+                    visit(
+                        j,
+                        DVec2::new(p.x - q.x - shift_x, p.y - q.y - shift_y),
+                        mx,
+                        my,
+                    );
                 }
             }
         }

@@ -317,22 +317,19 @@ impl<P: PairLaw> VerletList<P> {
                 for (k, end) in ends.iter_mut().enumerate() {
                     let i = c * CHUNK + k;
                     let d_i = diam[i];
-                    grid.for_each_image_within(
-                        grid.wrapped(i),
-                        radius,
-                        Some(i),
-                        |j, sep, mx, my| {
-                            let reach = law.cutoff(0.5 * (d_i + diam[j])) + skin;
-                            if sep.length_squared() < reach * reach {
-                                let cls = class.get(j).copied().map_or(0, u32::from);
-                                list.push(
-                                    ((j as u32) << J_SHIFT)
-                                        | (cls << CLASS_SHIFT)
-                                        | image_code(mx, my),
-                                );
-                            }
-                        },
-                    );
+                    // Every candidate is written and kept only when within
+                    // reach (push, then truncate by the test): no branch on
+                    // the distance, which about half the candidates pass.
+                    grid.for_each_candidate(grid.wrapped(i), radius, Some(i), |j, sep, mx, my| {
+                        let reach = law.cutoff(0.5 * (d_i + diam[j])) + skin;
+                        let keep = usize::from(sep.length_squared() < reach * reach);
+                        let cls = class.get(j).copied().map_or(0, u32::from);
+                        let len = list.len();
+                        list.push(
+                            ((j as u32) << J_SHIFT) | (cls << CLASS_SHIFT) | image_code(mx, my),
+                        );
+                        list.truncate(len + keep);
+                    });
                     *end = list.len() as u32;
                 }
                 // Give back what a transient (a widened skin) left behind,
