@@ -424,14 +424,6 @@ fn run_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
             // in the sum, and only then is the particle redone on the rare
             // path; a test per entry would cost ~8%.
             let row = &cx.table[usize::from(cx.class[i])];
-            let term = |e: u32| -> DVec2 {
-                let j = (e >> J_SHIFT) as usize;
-                let co = &row[((e >> CLASS_SHIFT) & 1) as usize];
-                let sep = p_i - pos[j] - cx.shifts[(e & IMAGE_MASK) as usize];
-                let r2 = sep.length_squared();
-                let m = co.k_over_d * (1.0 / r2.sqrt() - co.inv_d);
-                sep * if r2 < co.rc2 { m } else { 0.0 }
-            };
             // Two entries at a time: their square roots and divisions in one
             // packed instruction each (they share one execution unit, the
             // bottleneck once the accumulation chain is split; ~10%). Packed
@@ -446,13 +438,12 @@ fn run_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
                 let (sa, ra, ca) = prep(two[0]);
                 let (sb, rb, cb) = prep(two[1]);
                 let inv = (wide::f64x2::ONE / wide::f64x2::new([ra, rb]).sqrt()).to_array();
-                let ma = ca.k_over_d * (inv[0] - ca.inv_d);
-                let mb = cb.k_over_d * (inv[1] - cb.inv_d);
-                acc[0] += sa * if ra < ca.rc2 { ma } else { 0.0 };
-                acc[1] += sb * if rb < cb.rc2 { mb } else { 0.0 };
+                acc[0] += harmonic_force(sa, ra, inv[0], ca);
+                acc[1] += harmonic_force(sb, rb, inv[1], cb);
             }
             for &e in pairs.remainder() {
-                acc[0] += term(e);
+                let (sep, r2, co) = prep(e);
+                acc[0] += harmonic_force(sep, r2, 1.0 / r2.sqrt(), co);
             }
             if !(acc[0] + acc[1]).is_finite() {
                 acc = coincident_sum(cx, i, p_i, row, entries);
@@ -501,6 +492,15 @@ fn run_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
     part.moved2 = moved2;
 }
 
+/// The harmonic force on `i` of a listed pair at separation `sep`
+/// (`r2 = |sep|^2`, `inv_r = 1/r`): `F_ij = (k_e/d_ij) (1/r - 1/d_ij) r_ij`
+/// for `r < d_ij`, else 0, as a select (no branch).
+#[inline(always)]
+fn harmonic_force(sep: DVec2, r2: f64, inv_r: f64, co: &Coef) -> DVec2 {
+    let m = co.k_over_d * (inv_r - co.inv_d);
+    sep * if r2 < co.rc2 { m } else { 0.0 }
+}
+
 /// The two partial sums of the branch-free loop for a particle whose list
 /// holds a pair with coincident centres (or a non-finite position): the
 /// same terms, with the coincident ones by [`coincident_force`].
@@ -521,8 +521,7 @@ fn coincident_sum<P: PairLaw>(
         acc[k & 1] += if r2 == 0.0 {
             coincident_force(cx, i, j, co.d_ij)
         } else {
-            let m = co.k_over_d * (1.0 / r2.sqrt() - co.inv_d);
-            sep * if r2 < co.rc2 { m } else { 0.0 }
+            harmonic_force(sep, r2, 1.0 / r2.sqrt(), co)
         };
     }
     acc
