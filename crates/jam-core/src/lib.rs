@@ -26,6 +26,7 @@ pub mod geometry;
 pub mod neighbour;
 pub mod pair;
 pub mod particles;
+pub mod reduce;
 pub mod xyz;
 
 pub use cells::{CellGrid, CellGridForces};
@@ -36,4 +37,5 @@ pub use glam::DVec2;
 pub use neighbour::VerletList;
 pub use pair::{Harmonic, PairLaw};
 pub use particles::{Bidisperse, Particles, Species};
+pub use reduce::max_ignoring_nan;
 pub use xyz::{XyzError, XyzFrame, read_frames, write_frame};

@@ -198,10 +198,11 @@ impl<P: PairLaw> VerletList<P> {
         pos.par_chunks(CHUNK)
             .zip(self.ref_pos.par_chunks(CHUNK))
             .map(|(p, r)| {
-                p.iter()
-                    .zip(r)
-                    .map(|(p, r)| (*p - *r - DVec2::new(g * (r.y - half_l), 0.0)).length_squared())
-                    .fold(0.0, f64::max)
+                crate::max_ignoring_nan(
+                    p.iter().zip(r).map(|(p, r)| {
+                        (*p - *r - DVec2::new(g * (r.y - half_l), 0.0)).length_squared()
+                    }),
+                )
             })
             .reduce(|| 0.0, f64::max)
     }

@@ -2,7 +2,7 @@
 //! `dr_i/dt = u(y_i) + F_i / k_d`, `u(y) = gammadot (y - L/2) x̂`.
 
 use glam::DVec2;
-use jam_core::{ForceError, ForceField, LeesEdwardsBox, Particles, Request};
+use jam_core::{ForceError, ForceField, LeesEdwardsBox, Particles, Request, max_ignoring_nan};
 use rayon::prelude::*;
 
 /// Particles per work unit of the per-particle sweeps (fixed, so results do
@@ -141,55 +141,56 @@ fn check_stable(max_disp: f64, bound: f64) -> Result<StepReport, StepFailure> {
     }
 }
 
-/// One parallel sweep over the particles: `out[i] = update(i, out[i]).0`,
-/// keeping per chunk the largest nonaffine displacement `|update(..).1|`
-/// (NaN as soon as a displacement or a new coordinate is not finite) in
-/// `partial`, in fixed chunks so that the result is the same for any
-/// number of threads.
+/// One parallel sweep over the particles in fixed chunks: `kernel(start,
+/// out)` updates the chunk `out` (particles `start..start + out.len()`) and
+/// returns its largest squared nonaffine displacement (NaN ignored, see
+/// [`max_ignoring_nan`]); `partial` gets per
+/// chunk the largest displacement, or NaN when a new coordinate is not
+/// finite (which a NaN or infinite displacement makes it). Fixed chunks: the
+/// result is the same for any number of threads.
 fn sweep(
     out: &mut [DVec2],
     partial: &mut [f64],
-    update: impl Fn(usize, DVec2) -> (DVec2, DVec2) + Sync,
+    kernel: impl Fn(usize, &mut [DVec2]) -> f64 + Sync,
 ) {
     out.par_chunks_mut(CHUNK)
         .zip(partial.par_iter_mut())
         .enumerate()
         .for_each(|(c, (out, worst))| {
-            let mut m = 0.0f64;
-            for (k, slot) in out.iter_mut().enumerate() {
-                let (r_new, step_nonaffine) = update(c * CHUNK + k, *slot);
-                *slot = r_new;
-                let d = step_nonaffine.length();
-                if d.is_nan() || !r_new.is_finite() {
-                    m = f64::NAN;
-                    break;
-                }
-                m = m.max(d);
-            }
-            *worst = m;
+            let m2 = kernel(c * CHUNK, out);
+            // One vectorisable pass over the chunk (in L1), not a branch per
+            // particle.
+            let finite = out.iter().fold(true, |ok, p| ok & p.is_finite());
+            // sqrt is monotone and correctly rounded: the largest length.
+            *worst = if finite { m2.sqrt() } else { f64::NAN };
         });
 }
 
-/// The explicit Euler update `r + dt [u(y) + F/k_d]` of particle `i`, with
-/// its nonaffine part (the Euler step and the Heun predictor).
+/// The explicit Euler update `r + dt [u(y) + F/k_d]` of a chunk, from `pos`
+/// and `forces` (the Euler step and the Heun predictor).
 #[inline]
-fn euler_update(
-    pos: &[DVec2],
-    forces: &[DVec2],
+fn euler_kernel<'a>(
+    pos: &'a [DVec2],
+    forces: &'a [DVec2],
     ctx: &StepContext,
-) -> impl Fn(usize, DVec2) -> (DVec2, DVec2) + Sync {
+) -> impl Fn(usize, &mut [DVec2]) -> f64 + Sync + 'a {
     let (dt, rate, inv_kd, half_l) = (
         ctx.dt,
         ctx.shear_rate,
         1.0 / ctx.k_d,
         0.5 * ctx.box_start.length,
     );
-    move |i, _| {
-        let r = pos[i];
-        let step_nonaffine = forces[i] * (dt * inv_kd);
-        (
-            r + DVec2::new(dt * rate * (r.y - half_l), 0.0) + step_nonaffine,
-            step_nonaffine,
+    move |start, out| {
+        let range = start..start + out.len();
+        max_ignoring_nan(
+            out.iter_mut()
+                .zip(&pos[range.clone()])
+                .zip(&forces[range])
+                .map(|((slot, &r), &f)| {
+                    let step_nonaffine = f * (dt * inv_kd);
+                    *slot = r + DVec2::new(dt * rate * (r.y - half_l), 0.0) + step_nonaffine;
+                    step_nonaffine.length_squared()
+                }),
         )
     }
 }
@@ -224,7 +225,7 @@ impl Stepper for Euler {
         sweep(
             &mut self.next,
             &mut self.partial,
-            euler_update(&particles.pos, &self.forces, ctx),
+            euler_kernel(&particles.pos, &self.forces, ctx),
         );
         let report = check_stable(max_with_nan(&self.partial), max_displacement)?;
         std::mem::swap(&mut particles.pos, &mut self.next);
@@ -271,7 +272,7 @@ impl Stepper for Heun {
         sweep(
             &mut self.star,
             &mut self.partial,
-            euler_update(&particles.pos, &self.forces, ctx),
+            euler_kernel(&particles.pos, &self.forces, ctx),
         );
         check_stable(max_with_nan(&self.partial), max_displacement)?;
         field.compute(
@@ -286,11 +287,21 @@ impl Stepper for Heun {
         {
             let (pos, forces, forces_star) = (&particles.pos, &self.forces, &self.forces_star);
             let half_dt = 0.5 * dt;
-            sweep(&mut self.star, &mut self.partial, |i, r_star| {
-                let r = pos[i];
-                let affine = half_dt * rate * ((r.y - half_l) + (r_star.y - half_l));
-                let step_nonaffine = (forces[i] + forces_star[i]) * (half_dt * inv_kd);
-                (r + DVec2::new(affine, 0.0) + step_nonaffine, step_nonaffine)
+            sweep(&mut self.star, &mut self.partial, |start, out| {
+                let range = start..start + out.len();
+                max_ignoring_nan(
+                    out.iter_mut()
+                        .zip(&pos[range.clone()])
+                        .zip(&forces[range.clone()])
+                        .zip(&forces_star[range])
+                        .map(|(((slot, &r), &f), &f_star)| {
+                            let r_star = *slot;
+                            let affine = half_dt * rate * ((r.y - half_l) + (r_star.y - half_l));
+                            let step_nonaffine = (f + f_star) * (half_dt * inv_kd);
+                            *slot = r + DVec2::new(affine, 0.0) + step_nonaffine;
+                            step_nonaffine.length_squared()
+                        }),
+                )
             });
         }
         let report = check_stable(max_with_nan(&self.partial), max_displacement)?;
