@@ -404,7 +404,6 @@ fn run_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
     let base = c * CHUNK;
     let ends = &cx.end[base..base + out.len()];
     let ref_pos = &cx.ref_pos[base..base + out.len()];
-    let mut moved2 = 0.0f64;
     let mut lo = 0usize;
     for (k, f_out) in out.iter_mut().enumerate() {
         let i = base + k;
@@ -412,8 +411,6 @@ fn run_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
         let entries = &list[lo..hi];
         lo = hi;
         let p_i = pos[i];
-        let r = ref_pos[k];
-        moved2 = moved2.max((p_i - r - DVec2::new(g * (r.y - half_l), 0.0)).length_squared());
         // Two partial sums, over the even and the odd entries, added at the
         // end: a fixed order (the same bits for any thread count) that halves
         // the dependency chain of the accumulation (~12% faster).
@@ -421,9 +418,8 @@ fn run_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
         if FAST && !SUMS {
             // Branch-free: a listed pair that is not in contact gets a zero
             // factor (about half the entries are; a branch would mispredict).
-            // Coincident centres (never seen in practice) give 0 * inf = NaN
-            // in the sum, and only then is the particle redone on the rare
-            // path; a test per entry would cost ~8%.
+            // Coincident centres are caught after the loop (a test per entry
+            // would cost ~8%).
             let row = &cx.table[usize::from(cx.class[i])];
             // Two entries at a time: their square roots and divisions in one
             // packed instruction each (they share one execution unit, the
@@ -445,9 +441,6 @@ fn run_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
             for &e in pairs.remainder() {
                 let (sep, r2, co) = prep(e);
                 acc[0] += harmonic_force(sep, r2, 1.0 / r2.sqrt(), co);
-            }
-            if !(acc[0] + acc[1]).is_finite() {
-                acc = coincident_sum(cx, i, p_i, row, entries);
             }
         } else if FAST {
             let row = &cx.table[usize::from(cx.class[i])];
@@ -490,7 +483,30 @@ fn run_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
         let f_i = acc[0] + acc[1];
         *f_out = f_i;
     }
-    part.moved2 = moved2;
+    // Coincident centres (never seen in practice) give 0 * inf = NaN in the
+    // branch-free sums, and only then is the particle redone on the rare
+    // path: one pass over the chunk (in L1), not a test per particle.
+    if FAST && !SUMS && !out.iter().fold(true, |ok, f| ok & f.is_finite()) {
+        let mut lo = 0usize;
+        for (k, f_out) in out.iter_mut().enumerate() {
+            let hi = ends[k] as usize;
+            if !f_out.is_finite() {
+                let i = base + k;
+                let row = &cx.table[usize::from(cx.class[i])];
+                let acc = coincident_sum(cx, i, pos[i], row, &list[lo..hi]);
+                *f_out = acc[0] + acc[1];
+            }
+            lo = hi;
+        }
+    }
+    // The list's validity check, also a separate pass: in the loop above it
+    // would lengthen every particle's work.
+    part.moved2 = crate::max_ignoring_nan(
+        pos[base..base + out.len()]
+            .iter()
+            .zip(ref_pos)
+            .map(|(p, r)| (*p - *r - DVec2::new(g * (r.y - half_l), 0.0)).length_squared()),
+    );
 }
 
 /// The harmonic force on `i` of a listed pair at separation `sep`
