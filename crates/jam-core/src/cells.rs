@@ -183,8 +183,8 @@ impl CellGrid {
         mut visit: impl FnMut(usize, DVec2, i32, i32),
     ) {
         let r2_max = radius * radius;
-        self.for_each_candidate(p, radius, skip, |j, sep, mx, my| {
-            if sep.length_squared() < r2_max {
+        self.for_each_candidate(p, radius, |j, sep, mx, my| {
+            if sep.length_squared() < r2_max && Some(j) != skip {
                 visit(j, sep, mx, my);
             }
         });
@@ -192,14 +192,18 @@ impl CellGrid {
 
     /// As [`for_each_image_within`](Self::for_each_image_within), but
     /// `visit` sees every candidate image of the cells searched, also those
-    /// farther than `radius` (a superset; the caller tests the distance).
-    /// For a caller that makes its own, finer distance test without a
+    /// farther than `radius` (a superset; the caller tests the distance),
+    /// and every particle, also the one at `p` itself (the caller excludes
+    /// it). For a caller that makes its own, finer distance test without a
     /// branch: one test per candidate instead of two, neither mispredicted.
+    ///
+    /// The cells of one row that lie in the same x-image are contiguous in
+    /// the cell order, so each row is one loop (two where it crosses the
+    /// box edge), not one per cell: fewer loop exits, which mispredict.
     pub fn for_each_candidate(
         &self,
         p: DVec2,
         radius: f64,
-        skip: Option<usize>,
         mut visit: impl FnMut(usize, DVec2, i32, i32),
     ) {
         let (l, delta, n) = (self.length, self.offset, self.n);
@@ -216,9 +220,6 @@ impl CellGrid {
             // Small box: every particle, the three image rows, and the three
             // x-images nearest to p in each row.
             for j in 0..self.wrapped.len() {
-                if Some(j) == skip {
-                    continue;
-                }
                 let q = self.wrapped[j];
                 for my in -1..=1 {
                     let dx0 = p.x - q.x - f64::from(my) * delta;
@@ -250,18 +251,19 @@ impl CellGrid {
             };
             let shift_y = f64::from(my) * l;
             let cx = ((xc / self.width) as i64).min(ni - 1);
-            for col in (cx - k)..=(cx + k) {
-                // Every particle of this column is seen through the same
-                // x-image: mx = floor(col / n) + s.
-                let mx = col.div_euclid(ni) as i32 + s;
+            let row_cells = &self.cell_start[row_j * n..=(row_j + 1) * n];
+            // Columns cx - k ..= cx + k, in runs of one x-image each:
+            // mx = floor(col / n) + s for every particle of the run.
+            let mut c0 = cx - k;
+            while c0 <= cx + k {
+                let q = c0.div_euclid(ni);
+                let c1 = (cx + k).min((q + 1) * ni - 1);
+                let mx = q as i32 + s;
                 let shift_x = f64::from(my) * delta + f64::from(mx) * l;
-                let cell = row_j * n + col.rem_euclid(ni) as usize;
-                let range = self.cell_start[cell] as usize..self.cell_start[cell + 1] as usize;
+                let range = row_cells[(c0 - q * ni) as usize] as usize
+                    ..row_cells[(c1 - q * ni) as usize + 1] as usize;
                 for &j in &self.cell_particles[range] {
                     let j = j as usize;
-                    if Some(j) == skip {
-                        continue;
-                    }
                     let q = self.wrapped[j];
                     visit(
                         j,
@@ -270,6 +272,7 @@ impl CellGrid {
                         my,
                     );
                 }
+                c0 = c1 + 1;
             }
         }
     }

@@ -321,9 +321,9 @@ impl<P: PairLaw> VerletList<P> {
                     // Every candidate is written and kept only when within
                     // reach (push, then truncate by the test): no branch on
                     // the distance, which about half the candidates pass.
-                    grid.for_each_candidate(grid.wrapped(i), radius, Some(i), |j, sep, mx, my| {
+                    grid.for_each_candidate(grid.wrapped(i), radius, |j, sep, mx, my| {
                         let reach = law.cutoff(0.5 * (d_i + diam[j])) + skin;
-                        let keep = usize::from(sep.length_squared() < reach * reach);
+                        let keep = usize::from((sep.length_squared() < reach * reach) & (j != i));
                         let cls = class.get(j).copied().map_or(0, u32::from);
                         let len = list.len();
                         list.push(
