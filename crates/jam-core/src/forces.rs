@@ -193,6 +193,34 @@ pub trait ForceField: Send {
         forces: &mut [DVec2],
     ) -> Result<PairSums, ForceError>;
 
+    /// Forces at `pos` (as [`compute`](Self::compute) with
+    /// [`Request::FORCES`]), then `update` on every block of particles,
+    /// writing `out`; returns the largest value `update` returned (NaN if
+    /// any block returned NaN). A field may run each block's update inside
+    /// its own parallel loop, as soon as that block's forces are final: one
+    /// pass over the particles instead of two (the Euler step and the Heun
+    /// predictor use this). The default evaluates, then updates in parallel
+    /// blocks of [`UPDATE_BLOCK`]; either way `forces` and `out` hold the
+    /// same values.
+    ///
+    /// # Errors
+    /// As [`compute`](Self::compute); also [`ForceError::LengthMismatch`]
+    /// when `out` is not as long as `pos`. On an error `out` holds no
+    /// meaningful values.
+    fn compute_then_update(
+        &mut self,
+        particles: &Particles,
+        pos: &[DVec2],
+        bx: &LeesEdwardsBox,
+        forces: &mut [DVec2],
+        out: &mut [DVec2],
+        update: &dyn BlockUpdate,
+    ) -> Result<f64, ForceError> {
+        check_out_length(pos, out)?;
+        self.compute(particles, pos, bx, Request::FORCES, forces)?;
+        Ok(update_blocks(UPDATE_BLOCK, forces, out, update))
+    }
+
     /// Number of neighbour-structure rebuilds so far (0 for fields without one).
     fn rebuilds(&self) -> u64 {
         0
@@ -225,6 +253,58 @@ pub trait ForceField: Send {
         let _ = (particles, length, state);
         self.invalidate();
         Ok(())
+    }
+}
+
+/// Particles per block of the default
+/// [`compute_then_update`](ForceField::compute_then_update).
+pub const UPDATE_BLOCK: usize = 2048;
+
+/// A per-particle update run on blocks of particles once their forces are
+/// known, for [`ForceField::compute_then_update`] (an integrator's step).
+pub trait BlockUpdate: Sync {
+    /// Update the particles `start..start + out.len()`, whose forces are
+    /// `forces`, into `out`; return the block's largest squared
+    /// displacement (the integrator's stability measure), or NaN when a new
+    /// coordinate is not finite. The result must not depend on how the
+    /// particles are split into blocks (a maximum does not).
+    fn update(&self, start: usize, forces: &[DVec2], out: &mut [DVec2]) -> f64;
+}
+
+/// The largest of two block results, NaN winning.
+pub(crate) fn max_or_nan(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.max(b)
+    }
+}
+
+/// `update` over blocks of `block` particles, in parallel; the largest
+/// result, NaN winning.
+pub(crate) fn update_blocks(
+    block: usize,
+    forces: &[DVec2],
+    out: &mut [DVec2],
+    update: &dyn BlockUpdate,
+) -> f64 {
+    use rayon::prelude::*;
+    out.par_chunks_mut(block)
+        .zip(forces.par_chunks(block))
+        .enumerate()
+        .map(|(c, (out, forces))| update.update(c * block, forces, out))
+        .reduce(|| 0.0, max_or_nan)
+}
+
+/// `out` must be as long as `pos`.
+pub(crate) fn check_out_length(pos: &[DVec2], out: &[DVec2]) -> Result<(), ForceError> {
+    if out.len() == pos.len() {
+        Ok(())
+    } else {
+        Err(ForceError::LengthMismatch {
+            expected: pos.len(),
+            got: out.len(),
+        })
     }
 }
 

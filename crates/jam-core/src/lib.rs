@@ -31,7 +31,10 @@ pub mod xyz;
 
 pub use cells::{CellGrid, CellGridForces};
 pub use error::{CoreError, ForceError};
-pub use forces::{BruteForce, BuildState, ForceField, PairSums, Request, StepHint, pair_force};
+pub use forces::{
+    BlockUpdate, BruteForce, BuildState, ForceField, PairSums, Request, StepHint, UPDATE_BLOCK,
+    pair_force,
+};
 pub use geometry::{LeesEdwardsBox, offset_for_strain, wrap_coordinate};
 pub use glam::DVec2;
 pub use neighbour::VerletList;

@@ -39,7 +39,10 @@ use rayon::prelude::*;
 
 use crate::cells::CellGrid;
 use crate::error::{CoreError, ForceError};
-use crate::forces::{BuildState, ForceField, PairSums, Request, StepHint, check_lengths};
+use crate::forces::{
+    BlockUpdate, BuildState, ForceField, PairSums, Request, StepHint, check_lengths,
+    check_out_length, max_or_nan,
+};
 use crate::geometry::LeesEdwardsBox;
 use crate::pair::{Harmonic, PairLaw};
 use crate::particles::Particles;
@@ -127,9 +130,11 @@ pub struct VerletList<P> {
 struct Partial {
     sums: PairSums,
     moved2: f64,
+    /// The chunk's [`BlockUpdate`] result, in a fused evaluation.
+    update: f64,
 }
 
-impl<P: PairLaw> VerletList<P> {
+impl<P: PairLaw + 'static> VerletList<P> {
     /// A list for `law` with the given skin (units of the small diameter).
     ///
     /// # Errors
@@ -213,6 +218,90 @@ impl<P: PairLaw> VerletList<P> {
     fn covers(&self, moved: f64, g: f64) -> bool {
         let g = g.abs();
         2.0 * moved * (1.0 + g) + g * self.d_max <= self.skin_used
+    }
+
+    /// One evaluation: forces (and the pair sums of `request`), and with
+    /// `then` the fused update (forces only); returns the sums and the
+    /// largest update result (NaN winning).
+    fn evaluate(
+        &mut self,
+        particles: &Particles,
+        pos: &[DVec2],
+        bx: &LeesEdwardsBox,
+        request: Request,
+        forces: &mut [DVec2],
+        then: Option<(&mut [DVec2], &dyn BlockUpdate)>,
+    ) -> Result<(PairSums, f64), ForceError> {
+        check_lengths(particles, pos, forces)?;
+        if !self.built || pos.len() != self.n || bx.length != self.grid_len {
+            return Err(ForceError::StaleNeighbourList {
+                moved: f64::INFINITY,
+                strain: bx.strain - self.build_strain,
+            });
+        }
+        let l = bx.length;
+        let g = bx.strain - self.build_strain;
+        // Image shifts for every code, with the offset kept continuous since the build.
+        let offset = l * (bx.strain - self.build_floor);
+        let mut shifts = [DVec2::ZERO; 16];
+        for mx in -2..=2 {
+            for my in -1..=1 {
+                shifts[image_code(mx, my) as usize] = DVec2::new(
+                    f64::from(mx) * l + f64::from(my) * offset,
+                    f64::from(my) * l,
+                );
+            }
+        }
+        // The class table holds the diameters of the build (a list is only
+        // valid for the diameters it was built with).
+        let classes_valid = self.classes.is_some() && self.class.len() == pos.len();
+        let harmonic = (&self.law as &dyn Any).downcast_ref::<Harmonic>().is_some();
+        let fast = harmonic && classes_valid;
+        let cx = Ctx {
+            law: &self.law,
+            request,
+            pos,
+            ref_pos: &self.ref_pos,
+            end: &self.end,
+            diam: &particles.diameter,
+            ids: &particles.id,
+            class: &self.class,
+            table: &self.table,
+            shifts: &shifts,
+            g,
+            half_l: 0.5 * l,
+        };
+        let (lists, partials) = (&self.lists, &mut self.partials[..]);
+        let fused = then.is_some();
+        match (then, fast, request.any()) {
+            (Some((out, update)), true, _) => {
+                run_all_then::<P, true>(&cx, forces, lists, partials, out, update);
+            }
+            (Some((out, update)), false, _) => {
+                run_all_then::<P, false>(&cx, forces, lists, partials, out, update);
+            }
+            (None, true, false) => run_all::<P, true, false>(&cx, forces, lists, partials),
+            (None, true, true) => run_all::<P, true, true>(&cx, forces, lists, partials),
+            (None, false, false) => run_all::<P, false, false>(&cx, forces, lists, partials),
+            (None, false, true) => run_all::<P, false, true>(&cx, forces, lists, partials),
+        }
+        let mut total = PairSums::default();
+        let mut moved2 = 0.0f64;
+        let mut worst = 0.0f64;
+        for part in &mut self.partials[..pos.len().div_ceil(CHUNK)] {
+            if request.any() && !fused {
+                total.merge(&mut part.sums);
+            }
+            moved2 = moved2.max(part.moved2);
+            if fused {
+                worst = max_or_nan(worst, part.update);
+            }
+        }
+        let moved = moved2.sqrt();
+        if !self.covers(moved, g) {
+            return Err(ForceError::StaleNeighbourList { moved, strain: g });
+        }
+        Ok((total, worst))
     }
 
     /// Find the diameter classes and fill the constant table.
@@ -566,6 +655,28 @@ fn run_all<P: PairLaw, const FAST: bool, const SUMS: bool>(
         .for_each(|(c, ((out, list), part))| run_chunk::<P, FAST, SUMS>(cx, c, out, list, part));
 }
 
+/// As [`run_all`] (forces only), then each chunk's update while its forces
+/// are still in cache, in the same parallel loop.
+fn run_all_then<P: PairLaw, const FAST: bool>(
+    cx: &Ctx<'_, P>,
+    forces: &mut [DVec2],
+    lists: &[Vec<u32>],
+    partials: &mut [Partial],
+    out: &mut [DVec2],
+    update: &dyn BlockUpdate,
+) {
+    forces
+        .par_chunks_mut(CHUNK)
+        .zip(out.par_chunks_mut(CHUNK))
+        .zip(lists.par_iter())
+        .zip(partials.par_iter_mut())
+        .enumerate()
+        .for_each(|(c, (((f, out), list), part))| {
+            run_chunk::<P, FAST, false>(cx, c, f, list, part);
+            part.update = update.update(c * CHUNK, f, out);
+        });
+}
+
 impl<P: PairLaw + 'static> ForceField for VerletList<P> {
     fn prepare(
         &mut self,
@@ -598,65 +709,29 @@ impl<P: PairLaw + 'static> ForceField for VerletList<P> {
         request: Request,
         forces: &mut [DVec2],
     ) -> Result<PairSums, ForceError> {
-        check_lengths(particles, pos, forces)?;
-        if !self.built || pos.len() != self.n || bx.length != self.grid_len {
-            return Err(ForceError::StaleNeighbourList {
-                moved: f64::INFINITY,
-                strain: bx.strain - self.build_strain,
-            });
-        }
-        let l = bx.length;
-        let g = bx.strain - self.build_strain;
-        // Image shifts for every code, with the offset kept continuous since the build.
-        let offset = l * (bx.strain - self.build_floor);
-        let mut shifts = [DVec2::ZERO; 16];
-        for mx in -2..=2 {
-            for my in -1..=1 {
-                shifts[image_code(mx, my) as usize] = DVec2::new(
-                    f64::from(mx) * l + f64::from(my) * offset,
-                    f64::from(my) * l,
-                );
-            }
-        }
-        // The class table holds the diameters of the build (a list is only
-        // valid for the diameters it was built with).
-        let classes_valid = self.classes.is_some() && self.class.len() == pos.len();
-        let harmonic = (&self.law as &dyn Any).downcast_ref::<Harmonic>().is_some();
-        let fast = harmonic && classes_valid;
-        let cx = Ctx {
-            law: &self.law,
-            request,
+        self.evaluate(particles, pos, bx, request, forces, None)
+            .map(|(sums, _)| sums)
+    }
+
+    fn compute_then_update(
+        &mut self,
+        particles: &Particles,
+        pos: &[DVec2],
+        bx: &LeesEdwardsBox,
+        forces: &mut [DVec2],
+        out: &mut [DVec2],
+        update: &dyn BlockUpdate,
+    ) -> Result<f64, ForceError> {
+        check_out_length(pos, out)?;
+        self.evaluate(
+            particles,
             pos,
-            ref_pos: &self.ref_pos,
-            end: &self.end,
-            diam: &particles.diameter,
-            ids: &particles.id,
-            class: &self.class,
-            table: &self.table,
-            shifts: &shifts,
-            g,
-            half_l: 0.5 * l,
-        };
-        let (lists, partials) = (&self.lists, &mut self.partials[..]);
-        match (fast, request.any()) {
-            (true, false) => run_all::<P, true, false>(&cx, forces, lists, partials),
-            (true, true) => run_all::<P, true, true>(&cx, forces, lists, partials),
-            (false, false) => run_all::<P, false, false>(&cx, forces, lists, partials),
-            (false, true) => run_all::<P, false, true>(&cx, forces, lists, partials),
-        }
-        let mut total = PairSums::default();
-        let mut moved2 = 0.0f64;
-        for part in &mut self.partials[..pos.len().div_ceil(CHUNK)] {
-            if request.any() {
-                total.merge(&mut part.sums);
-            }
-            moved2 = moved2.max(part.moved2);
-        }
-        let moved = moved2.sqrt();
-        if !self.covers(moved, g) {
-            return Err(ForceError::StaleNeighbourList { moved, strain: g });
-        }
-        Ok(total)
+            bx,
+            Request::FORCES,
+            forces,
+            Some((out, update)),
+        )
+        .map(|(_, worst)| worst)
     }
 
     fn rebuilds(&self) -> u64 {

@@ -2,7 +2,9 @@
 //! `dr_i/dt = u(y_i) + F_i / k_d`, `u(y) = gammadot (y - L/2) x̂`.
 
 use glam::DVec2;
-use jam_core::{ForceError, ForceField, LeesEdwardsBox, Particles, Request, max_ignoring_nan};
+use jam_core::{
+    BlockUpdate, ForceError, ForceField, LeesEdwardsBox, Particles, Request, max_ignoring_nan,
+};
 use rayon::prelude::*;
 
 /// Particles per work unit of the per-particle sweeps (fixed, so results do
@@ -81,7 +83,6 @@ pub trait Stepper: Send {
 pub struct Euler {
     forces: Vec<DVec2>,
     next: Vec<DVec2>,
-    partial: Vec<f64>,
 }
 
 impl Euler {
@@ -157,41 +158,60 @@ fn sweep(
         .zip(partial.par_iter_mut())
         .enumerate()
         .for_each(|(c, (out, worst))| {
-            let m2 = kernel(c * CHUNK, out);
-            // One vectorisable pass over the chunk (in L1), not a branch per
-            // particle.
-            let finite = out.iter().fold(true, |ok, p| ok & p.is_finite());
             // sqrt is monotone and correctly rounded: the largest length.
-            *worst = if finite { m2.sqrt() } else { f64::NAN };
+            *worst = flag_non_finite(kernel(c * CHUNK, out), out).sqrt();
         });
 }
 
-/// The explicit Euler update `r + dt [u(y) + F/k_d]` of a chunk, from `pos`
-/// and `forces` (the Euler step and the Heun predictor).
-#[inline]
-fn euler_kernel<'a>(
+/// `m2`, or NaN when a coordinate in `out` is not finite: one vectorisable
+/// pass over the block (in L1), not a branch per particle.
+fn flag_non_finite(m2: f64, out: &[DVec2]) -> f64 {
+    if out.iter().fold(true, |ok, p| ok & p.is_finite()) {
+        m2
+    } else {
+        f64::NAN
+    }
+}
+
+/// The explicit Euler update `r + dt [u(y) + F/k_d]` from `pos` (the Euler
+/// step and the Heun predictor), run by the force field on each block as
+/// soon as its forces are known ([`ForceField::compute_then_update`]).
+struct EulerUpdate<'a> {
     pos: &'a [DVec2],
-    forces: &'a [DVec2],
-    ctx: &StepContext,
-) -> impl Fn(usize, &mut [DVec2]) -> f64 + Sync + 'a {
-    let (dt, rate, inv_kd, half_l) = (
-        ctx.dt,
-        ctx.shear_rate,
-        1.0 / ctx.k_d,
-        0.5 * ctx.box_start.length,
-    );
-    move |start, out| {
-        let range = start..start + out.len();
-        max_ignoring_nan(
-            out.iter_mut()
-                .zip(&pos[range.clone()])
-                .zip(&forces[range])
-                .map(|((slot, &r), &f)| {
-                    let step_nonaffine = f * (dt * inv_kd);
-                    *slot = r + DVec2::new(dt * rate * (r.y - half_l), 0.0) + step_nonaffine;
-                    step_nonaffine.length_squared()
-                }),
-        )
+    dt: f64,
+    shear_rate: f64,
+    inv_kd: f64,
+    half_l: f64,
+}
+
+impl<'a> EulerUpdate<'a> {
+    fn new(pos: &'a [DVec2], ctx: &StepContext) -> Self {
+        Self {
+            pos,
+            dt: ctx.dt,
+            shear_rate: ctx.shear_rate,
+            inv_kd: 1.0 / ctx.k_d,
+            half_l: 0.5 * ctx.box_start.length,
+        }
+    }
+}
+
+impl BlockUpdate for EulerUpdate<'_> {
+    fn update(&self, start: usize, forces: &[DVec2], out: &mut [DVec2]) -> f64 {
+        let Self {
+            dt,
+            shear_rate,
+            inv_kd,
+            half_l,
+            ..
+        } = *self;
+        let pos = &self.pos[start..start + out.len()];
+        let m2 = max_ignoring_nan(out.iter_mut().zip(pos).zip(forces).map(|((slot, &r), &f)| {
+            let step_nonaffine = f * (dt * inv_kd);
+            *slot = r + DVec2::new(dt * shear_rate * (r.y - half_l), 0.0) + step_nonaffine;
+            step_nonaffine.length_squared()
+        }));
+        flag_non_finite(m2, out)
     }
 }
 
@@ -214,20 +234,16 @@ impl Stepper for Euler {
         let n = particles.len();
         ensure_len(&mut self.forces, n);
         ensure_len(&mut self.next, n);
-        self.partial.resize(n.div_ceil(CHUNK), 0.0);
-        field.compute(
+        // The update runs inside the force loop, block by block.
+        let worst2 = field.compute_then_update(
             particles,
             &particles.pos,
             &ctx.box_start,
-            Request::FORCES,
             &mut self.forces,
-        )?;
-        sweep(
             &mut self.next,
-            &mut self.partial,
-            euler_kernel(&particles.pos, &self.forces, ctx),
-        );
-        let report = check_stable(max_with_nan(&self.partial), max_displacement)?;
+            &EulerUpdate::new(&particles.pos, ctx),
+        )?;
+        let report = check_stable(worst2.sqrt(), max_displacement)?;
         std::mem::swap(&mut particles.pos, &mut self.next);
         Ok(report)
     }
@@ -260,21 +276,17 @@ impl Stepper for Heun {
             1.0 / ctx.k_d,
             0.5 * ctx.box_start.length,
         );
-        field.compute(
+        // Predictor: an Euler step (inside the force loop), held to the same
+        // bound, so that a wildly unstable step stops here.
+        let worst2 = field.compute_then_update(
             particles,
             &particles.pos,
             &ctx.box_start,
-            Request::FORCES,
             &mut self.forces,
-        )?;
-        // Predictor: an Euler step, held to the same bound, so that a wildly
-        // unstable step stops here.
-        sweep(
             &mut self.star,
-            &mut self.partial,
-            euler_kernel(&particles.pos, &self.forces, ctx),
-        );
-        check_stable(max_with_nan(&self.partial), max_displacement)?;
+            &EulerUpdate::new(&particles.pos, ctx),
+        )?;
+        check_stable(worst2.sqrt(), max_displacement)?;
         field.compute(
             particles,
             &self.star,

@@ -346,3 +346,66 @@ fn restore_rejects_a_state_of_the_wrong_size() {
     state.build.positions[3].x = f64::NAN;
     assert!(d.restore(&state).is_err());
 }
+
+/// A field that forwards everything but `compute_then_update`, so the
+/// steppers get the trait's default (evaluate, then update in blocks).
+struct Unfused(VerletList<Harmonic>);
+
+impl ForceField for Unfused {
+    fn prepare(
+        &mut self,
+        particles: &mut Particles,
+        bx: &LeesEdwardsBox,
+        hint: jam_core::StepHint,
+    ) -> Result<(), jam_core::CoreError> {
+        self.0.prepare(particles, bx, hint)
+    }
+    fn invalidate(&mut self) {
+        self.0.invalidate();
+    }
+    fn compute(
+        &mut self,
+        particles: &Particles,
+        pos: &[DVec2],
+        bx: &LeesEdwardsBox,
+        request: Request,
+        forces: &mut [DVec2],
+    ) -> Result<jam_core::PairSums, jam_core::ForceError> {
+        self.0.compute(particles, pos, bx, request, forces)
+    }
+    fn rebuilds(&self) -> u64 {
+        self.0.rebuilds()
+    }
+}
+
+/// The Verlet list runs the Euler update inside its force loop (chunks of
+/// 512); the trait's default runs it afterwards (blocks of 2048). Both
+/// must give the same bits, for Euler and for Heun (whose predictor is
+/// the fused Euler update), over a sheared run with rebuilds.
+#[test]
+fn fused_update_equals_the_default_bit_for_bit() {
+    for stepper in ["euler", "heun"] {
+        let run = |fused: bool| {
+            let (p, bx) = Bidisperse::new(3000, 0.8433).seed(7).build().unwrap();
+            let list = VerletList::new(Harmonic::default(), 0.3).unwrap();
+            let field: Box<dyn ForceField> = if fused {
+                Box::new(list)
+            } else {
+                Box::new(Unfused(list))
+            };
+            let mut d = ShearDriver::new(
+                p,
+                bx,
+                ShearParams::new(1e-3),
+                field,
+                jam_integrate::stepper_by_name(stepper).unwrap(),
+            )
+            .unwrap();
+            d.run_steps(1500, 0, &mut NoObserver).unwrap();
+            assert!(d.rebuilds() > 3, "the run must cross rebuilds");
+            d.snapshot()
+        };
+        let fused = run(true);
+        assert_eq!(fused, run(false), "{stepper}");
+    }
+}
