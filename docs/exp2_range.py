@@ -1,0 +1,97 @@
+#!/usr/bin/env python3
+"""How the two-exponential fit of g(x) depends on where its range starts.
+
+    python3 docs/exp2_range.py runs/chain-65536 [--from 2,3,4,5] [--csv docs/exp2-range-65536.csv]
+
+For every finished rate (a `summary.json`) of every phi it runs
+`jam fit CORR --model exp2 --L L --range LO:L/2 --json` (the binary from
+$JAM, default target/release/jam) for each start LO, and prints one
+markdown row per rate: xi, ell (covariance errors, inflated as `jam fit`
+does) and B/A for each start, with `*` where the fit carries a verdict
+(NonQuadraticChi2, a parameter at its bound, ...), `--` where it failed.
+Standard library only.
+"""
+
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+
+
+def starts(argv):
+    if "--from" in argv:
+        return [float(v) for v in argv[argv.index("--from") + 1].split(",")]
+    return [2.0, 3.0, 4.0, 5.0]
+
+
+def fit(jam, corr, length, lo):
+    out = subprocess.run(
+        [jam, "fit", corr, "--model", "exp2", "--L", f"{length}",
+         "--range", f"{lo}:{length / 2}", "--json"],
+        capture_output=True, text=True)
+    if out.returncode != 0:
+        return {"error": out.stderr.strip().splitlines()[-1] if out.stderr else "failed"}
+    d = json.loads(out.stdout)
+    p, e = d.get("params", {}), d.get("stderr", {})
+    if not p:
+        return {"error": d.get("status", "no parameters")}
+    return {
+        "xi": p["xi"], "xi_err": e.get("xi"),
+        "ell": p["ell"], "ell_err": e.get("ell"),
+        "B_over_A": p["B"] / p["A"] if p.get("A") else None,
+        "flagged": bool(d.get("status")) and d.get("status") != "Ok",
+        "status": d.get("status", ""),
+    }
+
+
+def cell(f):
+    if "error" in f:
+        return "--"
+    star = "*" if f["flagged"] else ""
+    num = lambda v, spec: "?" if v is None else format(v, spec)
+    return (f"xi {num(f['xi'], '.2f')}({num(f['xi_err'], '.2f')}), "
+            f"ell {num(f['ell'], '.1f')}({num(f['ell_err'], '.1f')}), "
+            f"B/A {num(f['B_over_A'], '.3f')}{star}")
+
+
+def main(argv):
+    if len(argv) < 2:
+        sys.exit(__doc__)
+    top, jam, los = argv[1], os.environ.get("JAM", "target/release/jam"), starts(argv)
+    rows = []
+    for phi_dir in sorted(os.listdir(top)):
+        p = os.path.join(top, phi_dir)
+        if not (phi_dir.startswith("phi-") and os.path.isdir(p)):
+            continue
+        for rate_dir in os.listdir(p):
+            d = os.path.join(p, rate_dir)
+            if not os.path.exists(os.path.join(d, "summary.json")):
+                continue
+            cfg = json.load(open(os.path.join(d, "run.json")))["config"]
+            length = math.sqrt(cfg["n"] / 2 * math.pi / 4 * (1 + cfg["ratio"] ** 2) / cfg["phi"])
+            for lo in los:
+                f = fit(jam, os.path.join(d, "corr.csv"), length, lo)
+                rows.append({"phi": cfg["phi"], "rate": abs(cfg["rate"]), "n": cfg["n"],
+                             "from": lo, **f})
+    rows.sort(key=lambda r: (r["phi"], -r["rate"], r["from"]))
+    print("| phi | gammadot | " + " | ".join(f"from x = {lo:g}" for lo in los) + " |")
+    print("|---|---|" + "---|" * len(los))
+    keys = sorted({(r["phi"], r["rate"]) for r in rows}, key=lambda k: (k[0], -k[1]))
+    for phi, rate in keys:
+        cells = [cell(r) for lo in los for r in rows
+                 if r["phi"] == phi and r["rate"] == rate and r["from"] == lo]
+        print(f"| {phi} | {rate:g} | " + " | ".join(cells) + " |")
+    if "--csv" in argv:
+        fields = ["phi", "rate", "n", "from", "xi", "xi_err", "ell", "ell_err", "B_over_A",
+                  "flagged", "status", "error"]
+        with open(argv[argv.index("--csv") + 1], "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=fields)
+            w.writeheader()
+            for r in rows:
+                w.writerow({k: r.get(k, "") for k in fields})
+
+
+if __name__ == "__main__":
+    main(sys.argv)
