@@ -23,23 +23,14 @@ import math
 import os
 import sys
 
+from sweep_runs import config, finished_runs
+
 PHI_J, INV_Z, INV_ZNU, C, Y = 0.8433, 0.27, 0.26, 1.54, 1.09
-
-
-def runs_in(top):
-    for phi_dir in sorted(os.listdir(top)):
-        p = os.path.join(top, phi_dir)
-        if not (phi_dir.startswith("phi-") and os.path.isdir(p)):
-            continue
-        for rate_dir in sorted(os.listdir(p)):
-            d = os.path.join(p, rate_dir)
-            if os.path.exists(os.path.join(d, "summary.json")):
-                yield d
 
 
 def one_run(d):
     s = json.load(open(os.path.join(d, "summary.json")))
-    cfg = json.load(open(os.path.join(d, "run.json")))["config"]
+    cfg = config(d)
     fit = s.get("fit", {})
     phi, rate, e = cfg["phi"], abs(cfg["rate"]), s["E"]["mean"]
     xi = fit.get("xi")
@@ -130,7 +121,7 @@ def main(argv):
             and argv[argv.index(a) - 1] not in ("--csv", "--svg")]
     if not dirs:
         sys.exit(__doc__)
-    runs = sorted((one_run(d) for top in dirs for d in runs_in(top)),
+    runs = sorted((one_run(d) for top in dirs for d in finished_runs(top)),
                   key=lambda r: (r["phi"], -r["rate"]))
     print("| phi | gammadot | xi (exp1) | xi gammadot^0.27 | (phi - phi_J)/gammadot^0.26 "
           "| E | phi_J - phi_eff | p/gammadot |")

@@ -14,10 +14,11 @@ Standard library only.
 
 import csv
 import json
-import math
 import os
 import subprocess
 import sys
+
+from sweep_runs import box_length, config, finished_runs
 
 
 def starts(argv):
@@ -61,20 +62,13 @@ def main(argv):
         sys.exit(__doc__)
     top, jam, los = argv[1], os.environ.get("JAM", "target/release/jam"), starts(argv)
     rows = []
-    for phi_dir in sorted(os.listdir(top)):
-        p = os.path.join(top, phi_dir)
-        if not (phi_dir.startswith("phi-") and os.path.isdir(p)):
-            continue
-        for rate_dir in os.listdir(p):
-            d = os.path.join(p, rate_dir)
-            if not os.path.exists(os.path.join(d, "summary.json")):
-                continue
-            cfg = json.load(open(os.path.join(d, "run.json")))["config"]
-            length = math.sqrt(cfg["n"] / 2 * math.pi / 4 * (1 + cfg["ratio"] ** 2) / cfg["phi"])
-            for lo in los:
-                f = fit(jam, os.path.join(d, "corr.csv"), length, lo)
-                rows.append({"phi": cfg["phi"], "rate": abs(cfg["rate"]), "n": cfg["n"],
-                             "from": lo, **f})
+    for d in finished_runs(top):
+        cfg = config(d)
+        length = box_length(cfg)
+        for lo in los:
+            f = fit(jam, os.path.join(d, "corr.csv"), length, lo)
+            rows.append({"phi": cfg["phi"], "rate": abs(cfg["rate"]), "n": cfg["n"],
+                         "from": lo, **f})
     rows.sort(key=lambda r: (r["phi"], -r["rate"], r["from"]))
     print("| phi | gammadot | " + " | ".join(f"from x = {lo:g}" for lo in los) + " |")
     print("|---|---|" + "---|" * len(los))

@@ -19,6 +19,8 @@ import math
 import os
 import sys
 
+from sweep_runs import box_length, config, finished_runs
+
 
 def rows(path):
     with open(path, newline="") as f:
@@ -53,10 +55,8 @@ def first_peak(w, key, half=3, smooth=3):
 
 def one_run(d):
     s = json.load(open(os.path.join(d, "summary.json")))
-    cfg = json.load(open(os.path.join(d, "run.json")))["config"]
-    length = math.sqrt(
-        cfg["n"] / 2 * math.pi / 4 * (1 + cfg["ratio"] ** 2) / cfg["phi"]
-    )
+    cfg = config(d)
+    length = box_length(cfg)
     w = rows(os.path.join(d, "windows.csv"))
     g = rows(os.path.join(d, "corr.csv"))
     fit = s.get("fit", {})
@@ -100,15 +100,7 @@ def main(argv):
         sys.exit(__doc__)
     top = argv[1]
     out_csv = argv[argv.index("--csv") + 1] if "--csv" in argv else None
-    runs = []
-    for phi_dir in sorted(os.listdir(top)):
-        p = os.path.join(top, phi_dir)
-        if not (phi_dir.startswith("phi-") and os.path.isdir(p)):
-            continue
-        for rate_dir in os.listdir(p):
-            d = os.path.join(p, rate_dir)
-            if os.path.exists(os.path.join(d, "summary.json")):
-                runs.append(one_run(d))
+    runs = [one_run(d) for d in finished_runs(top)]
     runs.sort(key=lambda r: (r["phi"], -abs(r["rate"])))
     print("| phi | gammadot | frames | model | xi | r_max rot | r_max div | "
           "C_rot/C_div (far) | x_min g_y | diag diff | p/gammadot |")
