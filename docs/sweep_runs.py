@@ -8,7 +8,11 @@ import os
 
 def finished_runs(top):
     """Every `top/phi-*/rate-*` directory with a `summary.json` (a finished
-    rate), phi directories in name order."""
+    rate), phi directories in name order; or `top` itself when it is one
+    finished `jam run` directory."""
+    if os.path.exists(os.path.join(top, "summary.json")):
+        yield top
+        return
     for phi_dir in sorted(os.listdir(top)):
         p = os.path.join(top, phi_dir)
         if not (phi_dir.startswith("phi-") and os.path.isdir(p)):
