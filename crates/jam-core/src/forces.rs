@@ -280,9 +280,29 @@ pub(crate) fn max_or_nan(a: f64, b: f64) -> f64 {
     }
 }
 
-/// `update` over blocks of `block` particles, in parallel; the largest
-/// result, NaN winning.
-pub(crate) fn update_blocks(
+/// `update` over blocks of `block` particles of `out` (with the matching
+/// blocks of `forces`), in parallel; the largest result, NaN winning. The
+/// blocks are fixed, so the result does not depend on the thread count.
+/// The default of [`ForceField::compute_then_update`], and the way to run
+/// a [`BlockUpdate`] that needs no force evaluation first (a corrector).
+///
+/// ```
+/// use jam_core::{BlockUpdate, DVec2, update_blocks};
+/// struct Shift;
+/// impl BlockUpdate for Shift {
+///     fn update(&self, _start: usize, forces: &[DVec2], out: &mut [DVec2]) -> f64 {
+///         for (o, f) in out.iter_mut().zip(forces) {
+///             *o += *f;
+///         }
+///         forces.iter().map(|f| f.length_squared()).fold(0.0, f64::max)
+///     }
+/// }
+/// let forces = vec![DVec2::new(0.5, 0.0); 5000];
+/// let mut out = vec![DVec2::ZERO; 5000];
+/// assert_eq!(update_blocks(2048, &forces, &mut out, &Shift), 0.25);
+/// assert_eq!(out[4999], DVec2::new(0.5, 0.0));
+/// ```
+pub fn update_blocks(
     block: usize,
     forces: &[DVec2],
     out: &mut [DVec2],

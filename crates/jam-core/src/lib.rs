@@ -33,7 +33,7 @@ pub use cells::{CellGrid, CellGridForces};
 pub use error::{CoreError, ForceError};
 pub use forces::{
     BlockUpdate, BruteForce, BuildState, ForceField, PairSums, Request, StepHint, UPDATE_BLOCK,
-    pair_force,
+    pair_force, update_blocks,
 };
 pub use geometry::{LeesEdwardsBox, offset_for_strain, wrap_coordinate};
 pub use glam::DVec2;

@@ -3,13 +3,9 @@
 
 use glam::DVec2;
 use jam_core::{
-    BlockUpdate, ForceError, ForceField, LeesEdwardsBox, Particles, Request, max_ignoring_nan,
+    BlockUpdate, ForceError, ForceField, LeesEdwardsBox, Particles, Request, UPDATE_BLOCK,
+    max_ignoring_nan, update_blocks,
 };
-use rayon::prelude::*;
-
-/// Particles per work unit of the per-particle sweeps (fixed, so results do
-/// not depend on the thread count).
-const CHUNK: usize = 2048;
 
 /// Everything a stepper needs to know about one step besides the particles.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -101,7 +97,6 @@ pub struct Heun {
     forces: Vec<DVec2>,
     forces_star: Vec<DVec2>,
     star: Vec<DVec2>,
-    partial: Vec<f64>,
 }
 
 impl Heun {
@@ -118,17 +113,6 @@ fn ensure_len(v: &mut Vec<DVec2>, n: usize) {
     }
 }
 
-/// Largest value in `partial`, treating NaN as infinitely bad.
-fn max_with_nan(partial: &[f64]) -> f64 {
-    partial.iter().fold(0.0f64, |m, &v| {
-        if v.is_nan() || m.is_nan() {
-            f64::NAN
-        } else {
-            m.max(v)
-        }
-    })
-}
-
 /// Check a step's largest displacement and all new coordinates.
 fn check_stable(max_disp: f64, bound: f64) -> Result<StepReport, StepFailure> {
     if max_disp.is_finite() && max_disp <= bound {
@@ -140,27 +124,6 @@ fn check_stable(max_disp: f64, bound: f64) -> Result<StepReport, StepFailure> {
             displacement: max_disp,
         })
     }
-}
-
-/// One parallel sweep over the particles in fixed chunks: `kernel(start,
-/// out)` updates the chunk `out` (particles `start..start + out.len()`) and
-/// returns its largest squared nonaffine displacement (NaN ignored, see
-/// [`max_ignoring_nan`]); `partial` gets per
-/// chunk the largest displacement, or NaN when a new coordinate is not
-/// finite (which a NaN or infinite displacement makes it). Fixed chunks: the
-/// result is the same for any number of threads.
-fn sweep(
-    out: &mut [DVec2],
-    partial: &mut [f64],
-    kernel: impl Fn(usize, &mut [DVec2]) -> f64 + Sync,
-) {
-    out.par_chunks_mut(CHUNK)
-        .zip(partial.par_iter_mut())
-        .enumerate()
-        .for_each(|(c, (out, worst))| {
-            // sqrt is monotone and correctly rounded: the largest length.
-            *worst = flag_non_finite(kernel(c * CHUNK, out), out).sqrt();
-        });
 }
 
 /// `m2`, or NaN when a coordinate in `out` is not finite: one vectorisable
@@ -176,6 +139,7 @@ fn flag_non_finite(m2: f64, out: &[DVec2]) -> f64 {
 /// The explicit Euler update `r + dt [u(y) + F/k_d]` from `pos` (the Euler
 /// step and the Heun predictor), run by the force field on each block as
 /// soon as its forces are known ([`ForceField::compute_then_update`]).
+#[derive(Clone, Copy)]
 struct EulerUpdate<'a> {
     pos: &'a [DVec2],
     dt: f64,
@@ -211,6 +175,45 @@ impl BlockUpdate for EulerUpdate<'_> {
             *slot = r + DVec2::new(dt * shear_rate * (r.y - half_l), 0.0) + step_nonaffine;
             step_nonaffine.length_squared()
         }));
+        flag_non_finite(m2, out)
+    }
+}
+
+/// The Heun corrector `r + dt/2 [v(r, t) + v(r*, t+dt)]`, run over blocks
+/// of the predictor positions `r*` (`out`, overwritten entry by entry after
+/// it is read) with `forces` the forces at `r*`; the affine term uses the
+/// predictor's unwrapped `y*`.
+struct HeunCorrector<'a> {
+    /// `pos` (r(t)) and the step's constants.
+    euler: EulerUpdate<'a>,
+    /// Forces at r(t).
+    forces: &'a [DVec2],
+}
+
+impl BlockUpdate for HeunCorrector<'_> {
+    fn update(&self, start: usize, forces_star: &[DVec2], out: &mut [DVec2]) -> f64 {
+        let EulerUpdate {
+            pos,
+            dt,
+            shear_rate: rate,
+            inv_kd,
+            half_l,
+        } = self.euler;
+        let half_dt = 0.5 * dt;
+        let range = start..start + out.len();
+        let m2 = max_ignoring_nan(
+            out.iter_mut()
+                .zip(&pos[range.clone()])
+                .zip(&self.forces[range])
+                .zip(forces_star)
+                .map(|(((slot, &r), &f), &f_star)| {
+                    let r_star = *slot;
+                    let affine = half_dt * rate * ((r.y - half_l) + (r_star.y - half_l));
+                    let step_nonaffine = (f + f_star) * (half_dt * inv_kd);
+                    *slot = r + DVec2::new(affine, 0.0) + step_nonaffine;
+                    step_nonaffine.length_squared()
+                }),
+        );
         flag_non_finite(m2, out)
     }
 }
@@ -269,13 +272,6 @@ impl Stepper for Heun {
         ensure_len(&mut self.forces, n);
         ensure_len(&mut self.forces_star, n);
         ensure_len(&mut self.star, n);
-        self.partial.resize(n.div_ceil(CHUNK), 0.0);
-        let (dt, rate, inv_kd, half_l) = (
-            ctx.dt,
-            ctx.shear_rate,
-            1.0 / ctx.k_d,
-            0.5 * ctx.box_start.length,
-        );
         // Predictor: an Euler step (inside the force loop), held to the same
         // bound, so that a wildly unstable step stops here.
         let worst2 = field.compute_then_update(
@@ -294,29 +290,12 @@ impl Stepper for Heun {
             Request::FORCES,
             &mut self.forces_star,
         )?;
-        // Corrector, writing r(t+dt) over r* (each entry is read before it is
-        // overwritten); the affine term uses the predictor's unwrapped y*.
-        {
-            let (pos, forces, forces_star) = (&particles.pos, &self.forces, &self.forces_star);
-            let half_dt = 0.5 * dt;
-            sweep(&mut self.star, &mut self.partial, |start, out| {
-                let range = start..start + out.len();
-                max_ignoring_nan(
-                    out.iter_mut()
-                        .zip(&pos[range.clone()])
-                        .zip(&forces[range.clone()])
-                        .zip(&forces_star[range])
-                        .map(|(((slot, &r), &f), &f_star)| {
-                            let r_star = *slot;
-                            let affine = half_dt * rate * ((r.y - half_l) + (r_star.y - half_l));
-                            let step_nonaffine = (f + f_star) * (half_dt * inv_kd);
-                            *slot = r + DVec2::new(affine, 0.0) + step_nonaffine;
-                            step_nonaffine.length_squared()
-                        }),
-                )
-            });
-        }
-        let report = check_stable(max_with_nan(&self.partial), max_displacement)?;
+        let corrector = HeunCorrector {
+            euler: EulerUpdate::new(&particles.pos, ctx),
+            forces: &self.forces,
+        };
+        let worst2 = update_blocks(UPDATE_BLOCK, &self.forces_star, &mut self.star, &corrector);
+        let report = check_stable(worst2.sqrt(), max_displacement)?;
         std::mem::swap(&mut particles.pos, &mut self.star);
         Ok(report)
     }
