@@ -42,7 +42,10 @@ pub fn sweep(
             };
             let summary: Value = if dir.join("summary.json").exists() {
                 read_json(&dir.join("summary.json"))?
-            } else if dir.join("checkpoint.json").exists() {
+            } else if dir.join("checkpoint.json").exists() || dir.join("run.json").exists() {
+                // A run.json without a checkpoint is a run killed before its
+                // first checkpoint: resume starts it over with its saved
+                // parameters (the same bits).
                 run::resume(&opts)?
             } else {
                 let config = RunConfig {

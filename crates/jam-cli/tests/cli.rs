@@ -824,3 +824,59 @@ fn read_only_directory_gives_a_clear_error_and_loses_nothing() {
     assert!(finished.status.success(), "{finished:?}");
     assert!(done, "the resumed run did not finish");
 }
+
+/// A sweep killed (SIGKILL) after a rate's run began but before its first
+/// checkpoint is picked up by re-running the same `jam sweep`: that rate
+/// starts over with its saved parameters, and every rate ends with the bits
+/// of an uninterrupted sweep.
+#[test]
+fn a_sweep_killed_before_a_rates_first_checkpoint_resumes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    let args = |dir: &Path| -> Vec<String> {
+        [
+            "sweep",
+            "--out",
+            dir.to_str().unwrap(),
+            "--rates",
+            "1e-2,1e-3",
+            "--n",
+            "256",
+            "--strain",
+            "1",
+            "--transient",
+            "0.25",
+            "--quiet",
+            "--checkpoint-every",
+            "100",
+            "--centres",
+            "4",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
+    };
+    run_ok(&args(&a).iter().map(String::as_str).collect::<Vec<_>>());
+    let second = |dir: &Path| dir.join("phi-0.8433").join("rate-1e-3");
+    // Slow writes (a sleep before each rename) widen the window between the
+    // second rate's run.json and its only checkpoint, at the run's end.
+    let mut child = jam()
+        .args(args(&b))
+        .env("JAM_TEST_SLOW_WRITE_MS", "300")
+        .spawn()
+        .unwrap();
+    wait_for(&second(&b).join("run.json"));
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    assert!(
+        !second(&b).join("checkpoint.json").exists(),
+        "the second rate checkpointed before it was killed"
+    );
+    run_ok(&args(&b).iter().map(String::as_str).collect::<Vec<_>>());
+    for rate in ["rate-1e-2", "rate-1e-3"] {
+        same_results(
+            &a.join("phi-0.8433").join(rate),
+            &b.join("phi-0.8433").join(rate),
+        );
+    }
+}
