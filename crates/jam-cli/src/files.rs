@@ -54,7 +54,8 @@ pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, Strin
         .map_err(|e| format!("{} is not a valid jam file: {e}", path.display()))
 }
 
-/// A lock on a run directory: `DIR/.lock` holding the owner's PID, removed on drop.
+/// A lock on a run directory: `DIR/.lock` holding the owner's identity
+/// ([`process_identity`]), removed on drop.
 pub struct DirLock {
     path: PathBuf,
 }
@@ -67,19 +68,27 @@ impl DirLock {
         for _ in 0..2 {
             match OpenOptions::new().write(true).create_new(true).open(&path) {
                 Ok(mut f) => {
-                    let _ = writeln!(f, "{}", std::process::id());
+                    let _ = writeln!(f, "{}", process_identity(std::process::id()));
                     let _ = f.sync_all();
                     return Ok(Self { path });
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
                     let owner = fs::read_to_string(&path).unwrap_or_default();
-                    let pid: Option<u32> = owner.trim().parse().ok();
-                    let alive = pid.is_some_and(|p| Path::new(&format!("/proc/{p}")).exists());
+                    let mut fields = owner.split_whitespace();
+                    let pid: Option<u32> = fields.next().and_then(|p| p.parse().ok());
+                    // The same PID in a later boot (or a recycled PID) is
+                    // another process: compare the whole identity when the
+                    // lock holds one (older locks hold the PID alone).
+                    let alive = pid.is_some_and(|p| {
+                        !written_before_boot(&path)
+                            && Path::new(&format!("/proc/{p}")).exists()
+                            && (fields.next().is_none() || process_identity(p) == owner.trim())
+                    });
                     if alive {
                         return Err(format!(
                             "{} is in use by another jam process (pid {}); wait for it or choose another --out",
                             dir.display(),
-                            owner.trim()
+                            pid.map_or_else(String::new, |p| p.to_string())
                         ));
                     }
                     // Stale lock from a killed process.
@@ -89,6 +98,43 @@ impl DirLock {
             }
         }
         Err(format!("cannot lock {}", dir.display()))
+    }
+}
+
+/// `PID BOOT START`: the PID, the kernel's boot id and the process's start
+/// time in clock ticks since boot (`/proc/PID/stat`, field 22), which
+/// together name one process even across reboots and PID reuse. Where
+/// `/proc` lacks them the missing fields read `-`.
+fn process_identity(pid: u32) -> String {
+    let boot = fs::read_to_string("/proc/sys/kernel/random/boot_id")
+        .map(|b| b.trim().to_string())
+        .unwrap_or_else(|_| "-".into());
+    // The command name (field 2) is in parentheses and may hold spaces:
+    // count the fields after its closing parenthesis.
+    let start = fs::read_to_string(format!("/proc/{pid}/stat"))
+        .ok()
+        .and_then(|s| {
+            let rest = s.rsplit_once(')')?.1.to_string();
+            rest.split_whitespace().nth(19).map(String::from)
+        })
+        .unwrap_or_else(|| "-".into());
+    format!("{pid} {boot} {start}")
+}
+
+/// Whether `path` was last written before the machine booted (`btime` of
+/// `/proc/stat`): such a lock's owner cannot be running, whatever its PID.
+fn written_before_boot(path: &Path) -> bool {
+    let boot = fs::read_to_string("/proc/stat").ok().and_then(|s| {
+        s.lines()
+            .find_map(|l| l.strip_prefix("btime "))
+            .and_then(|t| t.trim().parse::<u64>().ok())
+    });
+    let written = fs::metadata(path).and_then(|m| m.modified()).ok();
+    match (boot, written) {
+        (Some(boot), Some(written)) => {
+            written < std::time::UNIX_EPOCH + std::time::Duration::from_secs(boot)
+        }
+        _ => false,
     }
 }
 

@@ -880,3 +880,39 @@ fn a_sweep_killed_before_a_rates_first_checkpoint_resumes() {
         );
     }
 }
+
+/// A lock naming a live PID but another process (a PID reused after a
+/// reboot: other boot id and start time) is stale and taken over, and so is
+/// a lock in the older PID-only form written before the machine booted;
+/// a PID-only lock of a live process written since still refuses.
+#[test]
+fn a_lock_from_a_reused_pid_is_taken_over() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    std::fs::create_dir_all(&dir).unwrap();
+    let me = std::process::id();
+    std::fs::write(dir.join(".lock"), format!("{me}\n")).unwrap();
+    let mut args = vec!["run", "--out", dir.to_str().unwrap()];
+    args.extend_from_slice(&SMALL);
+    let out = jam().args(&args).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("in use by another jam process"), "{err}");
+    let lock = std::fs::File::options()
+        .write(true)
+        .open(dir.join(".lock"))
+        .unwrap();
+    lock.set_modified(std::time::UNIX_EPOCH).unwrap();
+    drop(lock);
+    run_ok(&args);
+    std::fs::remove_dir_all(&dir).unwrap();
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join(".lock"),
+        format!("{me} 00000000-0000-0000-0000-000000000000 1\n"),
+    )
+    .unwrap();
+    run_ok(&args);
+    assert!(dir.join("summary.json").exists());
+    assert!(!dir.join(".lock").exists(), "lock left behind");
+}
