@@ -152,6 +152,15 @@ pub struct StepHint {
     /// Upper estimate of how far (nonaffinely) any particle moves before the
     /// next `prepare`.
     pub displacement_ahead: f64,
+    /// Upper bound on how far any particle has moved relative to the host
+    /// flow since the previous `prepare`:
+    /// `max_i |r_i - r'_i - (gamma - gamma') (y'_i - L/2) x|`, primes at that
+    /// call (for an Euler step, its largest nonaffine displacement). `None`
+    /// (the default) when unknown. A field may use it to skip measuring the
+    /// displacements itself; a wrong bound cannot give wrong forces with
+    /// [`VerletList`](crate::VerletList), whose evaluations measure them
+    /// exactly and fail with [`ForceError::StaleNeighbourList`].
+    pub moved_since_prepare: Option<f64>,
 }
 
 /// Computes the elastic forces `F_i = sum_j F_ij` of a configuration.

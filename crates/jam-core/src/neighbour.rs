@@ -14,6 +14,12 @@
 //!   A pair not listed (`|r(build)| >= d_ij + skin`) therefore cannot touch
 //!   while `2 a_max (1 + g) + g d_max < skin`. The check is evaluated inside
 //!   every force evaluation, so a stale list is reported, never used.
+//! - **Scans only near a rebuild.** `prepare` decides whether to rebuild
+//!   from a bound on `a_max`: the exact value the last evaluation measured,
+//!   grown by the caller's [`StepHint::moved_since_prepare`]. Only when the
+//!   bound leaves no room does it scan the positions, so the decisions (and
+//!   the bits) are those of a scan at every step, at about one scan per
+//!   rebuild interval.
 //! - **Full list, owner computes.** Each particle sums the forces from its own
 //!   list in a fixed order (two partial sums, over its even and its odd
 //!   entries, then their sum), so forces do not depend on the thread count;
@@ -124,6 +130,12 @@ pub struct VerletList<P> {
     scratch_species: Vec<crate::Species>,
     grid_len: f64,
     rebuilds: u64,
+    /// `(a, gamma)`: an upper bound `a` on the largest nonaffine displacement
+    /// since the build of the positions last prepared or evaluated, at
+    /// strain `gamma`. `None` when unknown.
+    moved_bound: Option<(f64, f64)>,
+    /// Full displacement scans made by `prepare`.
+    scans: u64,
 }
 
 #[derive(Clone, Debug, Default)]
@@ -171,6 +183,8 @@ impl<P: PairLaw + 'static> VerletList<P> {
             scratch_species: Vec::new(),
             grid_len: 0.0,
             rebuilds: 0,
+            moved_bound: None,
+            scans: 0,
         })
     }
 
@@ -183,6 +197,14 @@ impl<P: PairLaw + 'static> VerletList<P> {
     /// The strain at the last build.
     pub fn build_strain(&self) -> f64 {
         self.build_strain
+    }
+
+    /// Full scans of the displacements since the build that
+    /// [`prepare`](ForceField::prepare) has made. It skips the scan when
+    /// [`StepHint::moved_since_prepare`] and the last exact measurement
+    /// bound the displacements well inside the skin.
+    pub fn displacement_scans(&self) -> u64 {
+        self.scans
     }
 
     /// Bytes held by the list and its scratch buffers.
@@ -298,6 +320,13 @@ impl<P: PairLaw + 'static> VerletList<P> {
             }
         }
         let moved = moved2.sqrt();
+        // An evaluation at the prepared positions measured them exactly:
+        // the tightest start for the next prepare's bound.
+        if std::ptr::eq(pos.as_ptr(), particles.pos.as_ptr())
+            && self.moved_bound.is_some_and(|(_, s)| s == bx.strain)
+        {
+            self.moved_bound = Some((moved, bx.strain));
+        }
         if !self.covers(moved, g) {
             return Err(ForceError::StaleNeighbourList { moved, strain: g });
         }
@@ -685,20 +714,46 @@ impl<P: PairLaw + 'static> ForceField for VerletList<P> {
         hint: StepHint,
     ) -> Result<(), CoreError> {
         let stale = !self.built || particles.len() != self.n || bx.length != self.grid_len || {
-            let moved = self.max_moved2(&particles.pos, bx.strain).sqrt();
             let g = (bx.strain - self.build_strain)
                 .abs()
                 .max((hint.strain_ahead - self.build_strain).abs());
-            !self.covers(moved + hint.displacement_ahead, g)
+            // A bound from the last measurement and the caller's bound on
+            // the motion since: with D = r - r_build - g (y_build - L/2) x,
+            // a step that moves r by the flow at its height plus e changes
+            // D by e + dg (y - y_build) x, so |D| grows at most to
+            // |D| (1 + |dg|) + |e|. The margin covers rounding (ulps of L and
+            // of the strain), so a bound that passes means the exact scan
+            // would pass too: the same rebuild steps either way.
+            let bound = self
+                .moved_bound
+                .zip(hint.moved_since_prepare)
+                .map(|((a, s), e)| {
+                    let margin = 1e-9 + 16.0 * f64::EPSILON * bx.length * (1.0 + bx.strain.abs());
+                    a * (1.0 + (bx.strain - s).abs()) + e + margin
+                });
+            match bound {
+                Some(b) if b.is_finite() && self.covers(b + hint.displacement_ahead, g) => {
+                    self.moved_bound = Some((b, bx.strain));
+                    false
+                }
+                _ => {
+                    self.scans += 1;
+                    let moved = self.max_moved2(&particles.pos, bx.strain).sqrt();
+                    self.moved_bound = Some((moved, bx.strain));
+                    !self.covers(moved + hint.displacement_ahead, g)
+                }
+            }
         };
         if stale {
             self.rebuild(particles, bx, hint)?;
+            self.moved_bound = Some((0.0, bx.strain));
         }
         Ok(())
     }
 
     fn invalidate(&mut self) {
         self.built = false;
+        self.moved_bound = None;
     }
 
     fn compute(
@@ -772,6 +827,7 @@ impl<P: PairLaw + 'static> ForceField for VerletList<P> {
         // The positions are those the build saw, already wrapped: no wrap
         // here, so the grid, the cell order and the list come out the same.
         self.build(particles, &bx);
+        self.moved_bound = None;
         Ok(())
     }
 }

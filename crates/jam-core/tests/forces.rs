@@ -37,7 +37,7 @@ fn by_id(
             bx,
             StepHint {
                 strain_ahead: bx.strain,
-                displacement_ahead: 0.0,
+                ..StepHint::default()
             },
         )
         .unwrap();
@@ -327,4 +327,53 @@ fn coincident_pairs_in_a_packing_on_every_fast_path() {
             );
         }
     }
+}
+
+/// `prepare` trusts a [`StepHint::moved_since_prepare`] bound and skips its
+/// scan, but the evaluation measures the displacements exactly: a bound
+/// that lies (particles moved by more than the skin, reported as 0) gives a
+/// stale-list error, never forces from a list that misses contacts. An
+/// honest bound that leaves the skin's room is used without a scan; one
+/// that does not, scans and rebuilds.
+#[test]
+fn a_lying_displacement_bound_is_caught_by_the_evaluation() {
+    let (mut p, bx) = packing(400, 0.84, 3, 0.2);
+    let mut list = VerletList::new(Harmonic::default(), 0.3).unwrap();
+    let hint = |moved: f64| StepHint {
+        strain_ahead: bx.strain,
+        displacement_ahead: 0.0,
+        moved_since_prepare: Some(moved),
+    };
+    list.prepare(&mut p, &bx, StepHint::default()).unwrap();
+    let scans = list.displacement_scans();
+    let mut f = vec![DVec2::ZERO; p.len()];
+    // Honest and small: no scan, no rebuild, forces as the reference's.
+    p.pos[0].x += 0.01;
+    list.prepare(&mut p, &bx, hint(0.01)).unwrap();
+    assert_eq!(list.displacement_scans(), scans);
+    assert_eq!(list.rebuilds(), 1);
+    let pos = p.pos.clone();
+    list.compute(&p, &pos, &bx, Request::FORCES, &mut f)
+        .unwrap();
+    let (f_ref, _) = brute(&p, &bx);
+    assert!(max_diff(&f, &f_ref) < 1e-12);
+    // A lie: particle 0 moves by more than the skin, reported as nothing.
+    p.pos[0].x += 0.5;
+    list.prepare(&mut p, &bx, hint(0.0)).unwrap();
+    assert_eq!(list.displacement_scans(), scans, "the bound was not used");
+    let pos = p.pos.clone();
+    let err = list.compute(&p, &pos, &bx, Request::FORCES, &mut f);
+    assert!(
+        matches!(err, Err(jam_core::ForceError::StaleNeighbourList { .. })),
+        "{err:?}"
+    );
+    // The truth: the bound leaves no room, so prepare scans and rebuilds.
+    list.prepare(&mut p, &bx, hint(0.51)).unwrap();
+    assert_eq!(list.displacement_scans(), scans + 1);
+    assert_eq!(list.rebuilds(), 2);
+    let pos = p.pos.clone();
+    list.compute(&p, &pos, &bx, Request::FORCES, &mut f)
+        .unwrap();
+    let (f_ref, _) = brute(&p, &bx);
+    assert!(max_diff(&f, &f_ref) < 1e-12);
 }

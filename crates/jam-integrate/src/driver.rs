@@ -263,6 +263,9 @@ pub struct ShearDriver {
     field: Box<dyn ForceField>,
     stepper: Box<dyn Stepper>,
     last_displacement: f64,
+    /// The last step's [`StepReport::flow_displacement`], while nothing else
+    /// has moved the particles since.
+    flow_displacement: Option<f64>,
     forces: Vec<DVec2>,
     wrapped: Vec<DVec2>,
 }
@@ -305,6 +308,7 @@ impl ShearDriver {
             field,
             stepper,
             last_displacement: 0.0,
+            flow_displacement: None,
             forces: Vec::new(),
             wrapped: Vec::new(),
         })
@@ -400,6 +404,7 @@ impl ShearDriver {
         let mut hint = StepHint {
             strain_ahead: ctx.box_end.strain,
             displacement_ahead: 1.5 * self.last_displacement,
+            moved_since_prepare: self.flow_displacement.take(),
         };
         for attempt in 0..3 {
             self.field
@@ -412,6 +417,7 @@ impl ShearDriver {
             ) {
                 Ok(report) => {
                     self.last_displacement = report.max_displacement;
+                    self.flow_displacement = report.flow_displacement;
                     self.step += 1;
                     return Ok(());
                 }
@@ -430,6 +436,7 @@ impl ShearDriver {
                     // The step moved particles further than foreseen: rebuild
                     // at the accepted positions with room for that motion.
                     self.field.invalidate();
+                    hint.moved_since_prepare = None;
                     let moved = if moved.is_finite() { moved } else { 0.0 };
                     hint.displacement_ahead = hint
                         .displacement_ahead
@@ -527,9 +534,12 @@ impl ShearDriver {
         let n = self.particles.len();
         self.forces.resize(n, DVec2::ZERO);
         let request = observer.request();
+        // The particles have not moved since the last step's prepare (by
+        // more than that step's flow displacement).
         let hint = StepHint {
             strain_ahead: bx.strain,
             displacement_ahead: 0.0,
+            moved_since_prepare: self.flow_displacement,
         };
         self.field.prepare(&mut self.particles, &bx, hint)?;
         let sums = self

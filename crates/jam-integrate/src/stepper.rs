@@ -28,6 +28,13 @@ pub struct StepReport {
     /// Largest nonaffine displacement `|dt dv_i|` of any particle in the step
     /// (units of the small diameter).
     pub max_displacement: f64,
+    /// Upper bound on any particle's displacement in the step relative to
+    /// the host flow at its starting height,
+    /// `max_i |r_i(t+dt) - r_i(t) - dt gammadot (y_i(t) - L/2) x|`, or `None`
+    /// when the stepper cannot bound it. The driver passes it on as
+    /// [`StepHint::moved_since_prepare`](jam_core::StepHint::moved_since_prepare),
+    /// which lets a neighbour list skip measuring displacements at most steps.
+    pub flow_displacement: Option<f64>,
 }
 
 /// Why a step did not complete. The particles are left as they were at the
@@ -118,6 +125,7 @@ fn check_stable(max_disp: f64, bound: f64) -> Result<StepReport, StepFailure> {
     if max_disp.is_finite() && max_disp <= bound {
         Ok(StepReport {
             max_displacement: max_disp,
+            flow_displacement: Some(max_disp),
         })
     } else {
         Err(StepFailure::Unstable {
@@ -282,7 +290,7 @@ impl Stepper for Heun {
             &mut self.star,
             &EulerUpdate::new(&particles.pos, ctx),
         )?;
-        check_stable(worst2.sqrt(), max_displacement)?;
+        let predictor = check_stable(worst2.sqrt(), max_displacement)?;
         field.compute(
             particles,
             &self.star,
@@ -295,7 +303,14 @@ impl Stepper for Heun {
             forces: &self.forces,
         };
         let worst2 = update_blocks(UPDATE_BLOCK, &self.forces_star, &mut self.star, &corrector);
-        let report = check_stable(worst2.sqrt(), max_displacement)?;
+        let mut report = check_stable(worst2.sqrt(), max_displacement)?;
+        // The corrector's flow term uses the mean of y and y*, which differ
+        // by the predictor's nonaffine step s*: relative to the flow at y the
+        // step moves by s + dt gammadot (y* - y)/2.
+        report.flow_displacement = Some(
+            report.max_displacement
+                + 0.5 * (ctx.dt * ctx.shear_rate).abs() * predictor.max_displacement,
+        );
         std::mem::swap(&mut particles.pos, &mut self.star);
         Ok(report)
     }

@@ -347,21 +347,47 @@ fn restore_rejects_a_state_of_the_wrong_size() {
     assert!(d.restore(&state).is_err());
 }
 
-/// A field that forwards everything but `compute_then_update`, so the
-/// steppers get the trait's default (evaluate, then update in blocks).
-struct Unfused(VerletList<Harmonic>);
+/// A field that forwards to a Verlet list, optionally without its fused
+/// `compute_then_update` (the steppers then get the trait's default:
+/// evaluate, then update in blocks) or without the hint's displacement
+/// bound (so `prepare` scans every step); it publishes the list's scan count.
+struct Wrapped {
+    list: VerletList<Harmonic>,
+    fused: bool,
+    bound: bool,
+    scans: std::sync::Arc<std::sync::atomic::AtomicU64>,
+}
 
-impl ForceField for Unfused {
+impl Wrapped {
+    fn new(fused: bool, bound: bool) -> Self {
+        Self {
+            list: VerletList::new(Harmonic::default(), 0.3).unwrap(),
+            fused,
+            bound,
+            scans: Default::default(),
+        }
+    }
+}
+
+impl ForceField for Wrapped {
     fn prepare(
         &mut self,
         particles: &mut Particles,
         bx: &LeesEdwardsBox,
-        hint: jam_core::StepHint,
+        mut hint: jam_core::StepHint,
     ) -> Result<(), jam_core::CoreError> {
-        self.0.prepare(particles, bx, hint)
+        if !self.bound {
+            hint.moved_since_prepare = None;
+        }
+        let r = self.list.prepare(particles, bx, hint);
+        self.scans.store(
+            self.list.displacement_scans(),
+            std::sync::atomic::Ordering::Relaxed,
+        );
+        r
     }
     fn invalidate(&mut self) {
-        self.0.invalidate();
+        self.list.invalidate();
     }
     fn compute(
         &mut self,
@@ -371,10 +397,32 @@ impl ForceField for Unfused {
         request: Request,
         forces: &mut [DVec2],
     ) -> Result<jam_core::PairSums, jam_core::ForceError> {
-        self.0.compute(particles, pos, bx, request, forces)
+        self.list.compute(particles, pos, bx, request, forces)
+    }
+    fn compute_then_update(
+        &mut self,
+        particles: &Particles,
+        pos: &[DVec2],
+        bx: &LeesEdwardsBox,
+        forces: &mut [DVec2],
+        out: &mut [DVec2],
+        update: &dyn jam_core::BlockUpdate,
+    ) -> Result<f64, jam_core::ForceError> {
+        if self.fused {
+            self.list
+                .compute_then_update(particles, pos, bx, forces, out, update)
+        } else {
+            self.compute(particles, pos, bx, Request::FORCES, forces)?;
+            Ok(jam_core::update_blocks(
+                jam_core::UPDATE_BLOCK,
+                forces,
+                out,
+                update,
+            ))
+        }
     }
     fn rebuilds(&self) -> u64 {
-        self.0.rebuilds()
+        self.list.rebuilds()
     }
 }
 
@@ -387,11 +435,10 @@ fn fused_update_equals_the_default_bit_for_bit() {
     for stepper in ["euler", "heun"] {
         let run = |fused: bool| {
             let (p, bx) = Bidisperse::new(3000, 0.8433).seed(7).build().unwrap();
-            let list = VerletList::new(Harmonic::default(), 0.3).unwrap();
             let field: Box<dyn ForceField> = if fused {
-                Box::new(list)
+                Box::new(VerletList::new(Harmonic::default(), 0.3).unwrap())
             } else {
-                Box::new(Unfused(list))
+                Box::new(Wrapped::new(false, true))
             };
             let mut d = ShearDriver::new(
                 p,
@@ -407,5 +454,52 @@ fn fused_update_equals_the_default_bit_for_bit() {
         };
         let fused = run(true);
         assert_eq!(fused, run(false), "{stepper}");
+    }
+}
+
+/// `prepare` skips its displacement scan when the last exact measurement
+/// plus the step's reported flow displacement stays inside the skin. The
+/// bound must never change a rebuild decision: the same bits as a list that
+/// scans at every step, for Euler and Heun, over a run with many rebuilds
+/// and observations in between (which prepare too). It must also skip most
+/// scans, or it is not doing its job.
+#[test]
+fn displacement_bound_skips_scans_and_keeps_the_bits() {
+    for stepper in ["euler", "heun"] {
+        let run = |bound: bool| {
+            let (p, bx) = Bidisperse::new(3000, 0.8433).seed(11).build().unwrap();
+            let field = Wrapped::new(true, bound);
+            let scans = field.scans.clone();
+            let mut d = ShearDriver::new(
+                p,
+                bx,
+                ShearParams::new(1e-3),
+                Box::new(field),
+                jam_integrate::stepper_by_name(stepper).unwrap(),
+            )
+            .unwrap();
+            let mut seen = 0;
+            let mut observer = |_: &jam_integrate::Frame<'_>| {
+                seen += 1;
+                Ok(())
+            };
+            d.run_steps(3000, 250, &mut observer).unwrap();
+            assert_eq!(seen, 12);
+            assert!(d.rebuilds() > 5, "the run must cross rebuilds");
+            let scans = scans.load(std::sync::atomic::Ordering::Relaxed);
+            (d.snapshot(), d.rebuilds(), scans)
+        };
+        let (bits, rebuilds, scans) = run(true);
+        let (bits_full, rebuilds_full, scans_full) = run(false);
+        assert!(
+            bits == bits_full,
+            "{stepper}: the bound changed the trajectory"
+        );
+        assert_eq!(rebuilds, rebuilds_full, "{stepper}");
+        assert!(scans_full >= 3000, "{stepper}: {scans_full} scans");
+        assert!(
+            scans * 4 < scans_full,
+            "{stepper}: {scans} scans with the bound, {scans_full} without"
+        );
     }
 }
