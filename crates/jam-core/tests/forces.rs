@@ -346,22 +346,23 @@ fn a_lying_displacement_bound_is_caught_by_the_evaluation() {
     };
     list.prepare(&mut p, &bx, StepHint::default()).unwrap();
     let scans = list.displacement_scans();
-    let mut f = vec![DVec2::ZERO; p.len()];
+    let forces = |list: &mut VerletList<Harmonic>, p: &Particles| {
+        let mut f = vec![DVec2::ZERO; p.len()];
+        let pos = p.pos.clone();
+        list.compute(p, &pos, &bx, Request::FORCES, &mut f).unwrap();
+        f
+    };
     // Honest and small: no scan, no rebuild, forces as the reference's.
     p.pos[0].x += 0.01;
     list.prepare(&mut p, &bx, hint(0.01)).unwrap();
     assert_eq!(list.displacement_scans(), scans);
     assert_eq!(list.rebuilds(), 1);
-    let pos = p.pos.clone();
-    list.compute(&p, &pos, &bx, Request::FORCES, &mut f)
-        .unwrap();
-    let (f_ref, _) = brute(&p, &bx);
-    assert!(max_diff(&f, &f_ref) < 1e-12);
+    assert!(max_diff(&forces(&mut list, &p), &brute(&p, &bx).0) < 1e-12);
     // A lie: particle 0 moves by more than the skin, reported as nothing.
     p.pos[0].x += 0.5;
     list.prepare(&mut p, &bx, hint(0.0)).unwrap();
     assert_eq!(list.displacement_scans(), scans, "the bound was not used");
-    let pos = p.pos.clone();
+    let (pos, mut f) = (p.pos.clone(), vec![DVec2::ZERO; p.len()]);
     let err = list.compute(&p, &pos, &bx, Request::FORCES, &mut f);
     assert!(
         matches!(err, Err(jam_core::ForceError::StaleNeighbourList { .. })),
@@ -371,9 +372,5 @@ fn a_lying_displacement_bound_is_caught_by_the_evaluation() {
     list.prepare(&mut p, &bx, hint(0.51)).unwrap();
     assert_eq!(list.displacement_scans(), scans + 1);
     assert_eq!(list.rebuilds(), 2);
-    let pos = p.pos.clone();
-    list.compute(&p, &pos, &bx, Request::FORCES, &mut f)
-        .unwrap();
-    let (f_ref, _) = brute(&p, &bx);
-    assert!(max_diff(&f, &f_ref) < 1e-12);
+    assert!(max_diff(&forces(&mut list, &p), &brute(&p, &bx).0) < 1e-12);
 }
