@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The comparison numbers of docs/reproduction.md, from a `jam sweep` directory.
 
-    python3 docs/reproduction.py runs/chain-65536 [--csv docs/reproduction-65536.csv]
+    python3 docs/reproduction.py runs/chain-65536 [--csv docs/reproduction-65536.csv] \
+        [--svg docs/figures/repro-65536]
 
 For every finished rate (a `summary.json`) of every phi it prints one
 markdown row: the fitted xi (and ell, B/A when exp2 held), r_max of C_rot
@@ -10,7 +11,10 @@ largest within +-3 bins, of C_rot itself and of a 3-bin running mean of C_div), 
 r >= 0.6 L/2), x_min of g_y(x) (grid points), the largest difference of the
 two diagonal correlations relative to max |g|, and p/gammadot; then the
 effective exponents (least-squares slopes of log quantity against
-log gammadot, and of log p/gammadot against log xi). Standard library only.
+log gammadot, and of log p/gammadot against log xi). With --svg PREFIX
+(one phi) it also writes PREFIX-lengths.svg (xi, r_max of C_rot and C_div,
+x_min of g_y against gammadot) and PREFIX-ratios.svg (C_rot/C_div at large
+r and the diagonal difference against gammadot). Standard library only.
 """
 
 import csv
@@ -19,7 +23,7 @@ import math
 import os
 import sys
 
-from sweep_runs import box_length, config, finished_runs
+from sweep_runs import box_length, config, finished_runs, svg_plot
 
 
 def rows(path):
@@ -120,6 +124,20 @@ def main(argv):
             print(f"  {q}: {fmt(None if s is None else -s, '{:.3f}')}")
         s = slope([r["xi"] for r in sel], [r["p_over_rate"] for r in sel])
         print(f"  d log(p/gammadot) / d log xi: {fmt(s, '{:.3f}')}")
+    if "--svg" in argv:
+        prefix = argv[argv.index("--svg") + 1]
+        series = lambda keys: [(label, [(abs(r["rate"]), r[k]) for r in runs if r[k]])
+                               for label, k in keys]
+        svg_plot(f"{prefix}-lengths.svg", "Lengths against the shear rate",
+                 "gammadot", "length (small diameters)",
+                 series([("xi (exp1 fit of g)", "xi"), ("r_max of C_rot", "r_max_rot"),
+                         ("r_max of C_div", "r_max_div"), ("x_min of g_y", "x_min_gy")]),
+                 logx=True)
+        svg_plot(f"{prefix}-ratios.svg", "C_rot/C_div at large r; diagonal difference",
+                 "gammadot", "ratio",
+                 series([("C_rot/C_div, r > 0.6 L/2", "rot_over_div_far"),
+                         ("|g_ne,se - g_se,ne| / max|g|", "diag_diff")]),
+                 logx=True)
     if out_csv:
         keys = list(runs[0].keys())
         with open(out_csv, "w", newline="") as f:
