@@ -2,10 +2,7 @@
 //! `dr_i/dt = u(y_i) + F_i / k_d`, `u(y) = gammadot (y - L/2) x̂`.
 
 use glam::DVec2;
-use jam_core::{
-    BlockUpdate, ForceError, ForceField, LeesEdwardsBox, Particles, Request, UPDATE_BLOCK,
-    max_ignoring_nan, update_blocks,
-};
+use jam_core::{BlockUpdate, ForceError, ForceField, LeesEdwardsBox, Particles, max_ignoring_nan};
 
 /// Everything a stepper needs to know about one step besides the particles.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -187,15 +184,18 @@ impl BlockUpdate for EulerUpdate<'_> {
     }
 }
 
-/// The Heun corrector `r + dt/2 [v(r, t) + v(r*, t+dt)]`, run over blocks
-/// of the predictor positions `r*` (`out`, overwritten entry by entry after
-/// it is read) with `forces` the forces at `r*`; the affine term uses the
-/// predictor's unwrapped `y*`.
+/// The Heun corrector `r + dt/2 [v(r, t) + v(r*, t+dt)]`, run by the force
+/// field on each block of the corrector's evaluation as soon as its forces
+/// `F(r*)` are known. `out` holds the block's `F(r, t)` on entry and is
+/// overwritten entry by entry, after each is read, with the new positions
+/// (the predictor positions cannot take them: the force loop still reads
+/// them for other blocks). The affine term uses the predictor's unwrapped
+/// `y*`.
 struct HeunCorrector<'a> {
     /// `pos` (r(t)) and the step's constants.
     euler: EulerUpdate<'a>,
-    /// Forces at r(t).
-    forces: &'a [DVec2],
+    /// The predictor positions r*.
+    star: &'a [DVec2],
 }
 
 impl BlockUpdate for HeunCorrector<'_> {
@@ -212,10 +212,10 @@ impl BlockUpdate for HeunCorrector<'_> {
         let m2 = max_ignoring_nan(
             out.iter_mut()
                 .zip(&pos[range.clone()])
-                .zip(&self.forces[range])
+                .zip(&self.star[range])
                 .zip(forces_star)
-                .map(|(((slot, &r), &f), &f_star)| {
-                    let r_star = *slot;
+                .map(|(((slot, &r), &r_star), &f_star)| {
+                    let f = *slot;
                     let affine = half_dt * rate * ((r.y - half_l) + (r_star.y - half_l));
                     let step_nonaffine = (f + f_star) * (half_dt * inv_kd);
                     *slot = r + DVec2::new(affine, 0.0) + step_nonaffine;
@@ -291,18 +291,21 @@ impl Stepper for Heun {
             &EulerUpdate::new(&particles.pos, ctx),
         )?;
         let predictor = check_stable(worst2.sqrt(), max_displacement)?;
-        field.compute(
+        // Corrector: its update runs inside the second force loop, block by
+        // block, writing the new positions over F(r, t) (each block's own
+        // forces, no longer needed once read).
+        let corrector = HeunCorrector {
+            euler: EulerUpdate::new(&particles.pos, ctx),
+            star: &self.star,
+        };
+        let worst2 = field.compute_then_update(
             particles,
             &self.star,
             &ctx.box_end,
-            Request::FORCES,
             &mut self.forces_star,
+            &mut self.forces,
+            &corrector,
         )?;
-        let corrector = HeunCorrector {
-            euler: EulerUpdate::new(&particles.pos, ctx),
-            forces: &self.forces,
-        };
-        let worst2 = update_blocks(UPDATE_BLOCK, &self.forces_star, &mut self.star, &corrector);
         let mut report = check_stable(worst2.sqrt(), max_displacement)?;
         // The corrector's flow term uses the mean of y and y*, which differ
         // by the predictor's nonaffine step s*: relative to the flow at y the
@@ -311,7 +314,9 @@ impl Stepper for Heun {
             report.max_displacement
                 + 0.5 * (ctx.dt * ctx.shear_rate).abs() * predictor.max_displacement,
         );
-        std::mem::swap(&mut particles.pos, &mut self.star);
+        // The new positions are in `forces`; the old buffer becomes the
+        // next step's force buffer.
+        std::mem::swap(&mut particles.pos, &mut self.forces);
         Ok(report)
     }
 }
