@@ -249,7 +249,12 @@ pub struct RunSummary {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub struct ShearDriver {
-    /// The particles (memory order may change at neighbour rebuilds).
+    /// The particles (memory order may change at neighbour rebuilds). After
+    /// moving them between steps, call
+    /// [`rebuild_barrier`](Self::rebuild_barrier): the next step's neighbour
+    /// check would otherwise trust the last step's displacement bound (a
+    /// stale list is still caught by the force evaluation and rebuilt, but
+    /// the trajectory may then differ in its last bits).
     pub particles: Particles,
     /// Box side `L`.
     pub length: f64,
@@ -382,6 +387,7 @@ impl ShearDriver {
     /// the run that was never interrupted.
     pub fn rebuild_barrier(&mut self) {
         self.field.invalidate();
+        self.flow_displacement = None;
     }
 
     /// Neighbour rebuilds so far.
@@ -629,6 +635,7 @@ impl ShearDriver {
         for k in 0..n {
             self.particles.pos[k] = state.positions[self.particles.id[k] as usize];
         }
+        self.flow_displacement = None;
         Ok(())
     }
 
