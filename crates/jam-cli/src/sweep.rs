@@ -40,6 +40,13 @@ pub fn sweep(
                 quiet,
                 stop_after: None,
             };
+            let wanted = RunConfig {
+                phi,
+                rate,
+                from: from.clone(),
+                ..base.clone()
+            };
+            same_parameters(&dir, &wanted)?;
             let summary: Value = if dir.join("summary.json").exists() {
                 read_json(&dir.join("summary.json"))?
             } else if dir.join("checkpoint.json").exists() || dir.join("run.json").exists() {
@@ -48,13 +55,7 @@ pub fn sweep(
                 // parameters (the same bits).
                 run::resume(&opts)?
             } else {
-                let config = RunConfig {
-                    phi,
-                    rate,
-                    from: from.clone(),
-                    ..base.clone()
-                };
-                run::start(config, &opts)?
+                run::start(wanted, &opts)?
             };
             if !quiet {
                 eprintln!("phi {phi} rate {rate:e}: done ({})", dir.display());
@@ -64,6 +65,49 @@ pub fn sweep(
         }
     }
     write_outputs(out, &rows)
+}
+
+/// A rate directory already holding a run (finished or not) must hold one
+/// with the parameters asked for now, so that a re-run sweep never mixes
+/// runs of other options into its table. The starting file is not compared
+/// (a moved sweep directory names it by another path).
+fn same_parameters(dir: &Path, wanted: &RunConfig) -> Result<(), String> {
+    let path = dir.join("run.json");
+    if !path.exists() {
+        return Ok(());
+    }
+    let saved: Value = read_json(&path)?;
+    let mut saved = saved.get("config").cloned().unwrap_or(Value::Null);
+    let mut wanted = serde_json::to_value(wanted).map_err(|e| e.to_string())?;
+    for v in [&mut saved, &mut wanted] {
+        if let Some(map) = v.as_object_mut() {
+            map.remove("from");
+        }
+    }
+    if saved == wanted {
+        return Ok(());
+    }
+    let differ: Vec<String> = wanted
+        .as_object()
+        .into_iter()
+        .flatten()
+        .filter(|(k, v)| saved.get(k.as_str()) != Some(v))
+        .map(|(k, v)| {
+            let old = saved
+                .get(k.as_str())
+                .map_or("none".into(), Value::to_string);
+            format!("{k} {old} there, {v} asked")
+        })
+        .collect();
+    Err(format!(
+        "{} holds a run with other parameters ({}); re-run with its options or choose another --out",
+        dir.display(),
+        if differ.is_empty() {
+            "unreadable config".to_string()
+        } else {
+            differ.join(", ")
+        }
+    ))
 }
 
 fn get(v: &Value, path: &[&str]) -> Option<f64> {

@@ -879,6 +879,18 @@ fn a_sweep_killed_before_a_rates_first_checkpoint_resumes() {
             &b.join("phi-0.8433").join(rate),
         );
     }
+    // Re-run with another option: refused, naming it, nothing touched.
+    let before = std::fs::read(b.join("sweep.json")).unwrap();
+    let mut other = args(&b);
+    let k = other.iter().position(|a| a == "--strain").unwrap();
+    other[k + 1] = "2".into();
+    let other: Vec<&str> = other.iter().map(String::as_str).collect();
+    fails(
+        &other,
+        1,
+        "holds a run with other parameters (strain 1.0 there, 2.0 asked)",
+    );
+    assert_eq!(before, std::fs::read(b.join("sweep.json")).unwrap());
 }
 
 /// A lock naming a live PID but another process (a PID reused after a
