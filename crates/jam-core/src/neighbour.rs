@@ -226,9 +226,9 @@ impl<P: PairLaw + 'static> VerletList<P> {
             .zip(self.ref_pos.par_chunks(CHUNK))
             .map(|(p, r)| {
                 crate::max_ignoring_nan(
-                    p.iter().zip(r).map(|(p, r)| {
-                        (*p - *r - DVec2::new(g * (r.y - half_l), 0.0)).length_squared()
-                    }),
+                    p.iter()
+                        .zip(r)
+                        .map(|(p, r)| nonaffine_moved2(*p, *r, g, half_l)),
                 )
             })
             .reduce(|| 0.0, f64::max)
@@ -485,6 +485,14 @@ impl<P: PairLaw + 'static> VerletList<P> {
     }
 }
 
+/// `|a_i|^2`: the squared displacement of a particle at `p` since the build
+/// (at `r`) minus the affine displacement of its build position over the
+/// strain `g` since the build (`half_l = L/2`).
+#[inline(always)]
+fn nonaffine_moved2(p: DVec2, r: DVec2, g: f64, half_l: f64) -> f64 {
+    (p - r - DVec2::new(g * (r.y - half_l), 0.0)).length_squared()
+}
+
 /// What every chunk of one evaluation reads.
 struct Ctx<'a, P> {
     law: &'a P,
@@ -623,7 +631,7 @@ fn run_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
         pos[base..base + out.len()]
             .iter()
             .zip(ref_pos)
-            .map(|(p, r)| (*p - *r - DVec2::new(g * (r.y - half_l), 0.0)).length_squared()),
+            .map(|(p, r)| nonaffine_moved2(*p, *r, g, half_l)),
     );
 }
 
