@@ -234,9 +234,11 @@ impl CellGrid {
         let (k, ni) = (k as i64, n as i64);
         let cy = ((p.y / self.width) as i64).min(ni - 1);
         for row in (cy - k)..=(cy + k) {
-            // Rows span fewer than n cells around p, so my is -1, 0 or 1.
-            let my = row.div_euclid(ni) as i32;
-            let row_j = row.rem_euclid(ni) as usize;
+            // Rows span fewer than n cells around p, so my is -1, 0 or 1
+            // (two compares, not an integer division: this runs for every
+            // row of every particle at each rebuild).
+            let my = i32::from(row >= ni) - i32::from(row < 0);
+            let row_j = (row - i64::from(my) * ni) as usize;
             // Centre of the search in j's own frame: t = x - my delta,
             // wrapped as xc = t - s L. p.x and delta lie in [0, L), so one
             // add or subtract wraps t.
@@ -256,7 +258,8 @@ impl CellGrid {
             // mx = floor(col / n) + s for every particle of the run.
             let mut c0 = cx - k;
             while c0 <= cx + k {
-                let q = c0.div_euclid(ni);
+                // The x-image of column c0 (-1, 0 or 1, as for the rows).
+                let q = i64::from(c0 >= ni) - i64::from(c0 < 0);
                 let c1 = (cx + k).min((q + 1) * ni - 1);
                 let mx = q as i32 + s;
                 let shift_x = f64::from(my) * delta + f64::from(mx) * l;

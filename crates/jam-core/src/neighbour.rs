@@ -519,6 +519,113 @@ fn run_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
     list: &[u32],
     part: &mut Partial,
 ) {
+    let base = c * CHUNK;
+    let ends = &cx.end[base..base + out.len()];
+    if FAST && !SUMS {
+        harmonic_chunk(cx, base, out, ends, list);
+    } else {
+        general_chunk::<P, FAST, SUMS>(cx, base, out, ends, list, part);
+    }
+    // The list's validity check, a separate pass: in the force loop it
+    // would lengthen every particle's work.
+    let (g, half_l) = (cx.g, cx.half_l);
+    part.moved2 = crate::max_ignoring_nan(
+        cx.pos[base..base + out.len()]
+            .iter()
+            .zip(&cx.ref_pos[base..base + out.len()])
+            .map(|(p, r)| nonaffine_moved2(*p, *r, g, half_l)),
+    );
+}
+
+/// The hot loop: harmonic forces from the class table, no pair sums.
+///
+/// - Branch-free: a listed pair that is not in contact gets a zero factor
+///   (about half the entries are; a branch would mispredict).
+/// - Two partial sums, over the even and the odd entries, added at the end:
+///   a fixed order (the same bits for any thread count) that halves the
+///   dependency chain of the accumulation (~12%).
+/// - Two entries at a time: their square roots and divisions in one packed
+///   instruction each (they share one execution unit, the bottleneck once
+///   the accumulation chain is split; ~10%). Packed sqrt and division are
+///   IEEE operations: the bits of the scalar form.
+/// - Coincident centres are caught after the loop, from the NaN they leave
+///   (a test per entry would cost ~8%).
+#[inline(always)]
+fn harmonic_chunk<P: PairLaw>(
+    cx: &Ctx<'_, P>,
+    base: usize,
+    out: &mut [DVec2],
+    ends: &[u32],
+    list: &[u32],
+) {
+    let pos = cx.pos;
+    let shifts = cx.shifts;
+    let own = &pos[base..base + out.len()];
+    let class = &cx.class[base..base + out.len()];
+    let mut lo = 0usize;
+    for (((f_out, &hi), &p_i), &c_i) in out.iter_mut().zip(ends).zip(own).zip(class) {
+        let hi = hi as usize;
+        let entries = &list[lo..hi];
+        lo = hi;
+        let row = &cx.table[usize::from(c_i & 1)];
+        let prep = |e: u32| -> (DVec2, f64, &Coef) {
+            let co = &row[((e >> CLASS_SHIFT) & 1) as usize];
+            let j = (e >> J_SHIFT) as usize;
+            debug_assert!(j < pos.len());
+            // SAFETY: every entry is written by `build` from the cell grid
+            // of the same `n` particles, so `j < n`, and `evaluate` returns
+            // early unless `pos.len() == n`. The bounds check was ~4% of
+            // the loop's instructions (3-6% of an Euler step).
+            #[allow(unsafe_code)]
+            let p_j = unsafe { *pos.get_unchecked(j) };
+            let sep = p_i - p_j - shifts[(e & IMAGE_MASK) as usize];
+            (sep, sep.length_squared(), co)
+        };
+        let mut acc = [DVec2::ZERO; 2];
+        let mut pairs = entries.chunks_exact(2);
+        for two in &mut pairs {
+            let (sa, ra, ca) = prep(two[0]);
+            let (sb, rb, cb) = prep(two[1]);
+            let inv = (wide::f64x2::ONE / wide::f64x2::new([ra, rb]).sqrt()).to_array();
+            acc[0] += harmonic_force(sa, ra, inv[0], ca);
+            acc[1] += harmonic_force(sb, rb, inv[1], cb);
+        }
+        for &e in pairs.remainder() {
+            let (sep, r2, co) = prep(e);
+            acc[0] += harmonic_force(sep, r2, 1.0 / r2.sqrt(), co);
+        }
+        *f_out = acc[0] + acc[1];
+    }
+    // Coincident centres (never seen in practice) give 0 * inf = NaN in the
+    // branch-free sums, and only then is the particle redone on the rare
+    // path: one pass over the chunk (in L1), not a test per particle.
+    if !out.iter().fold(true, |ok, f| ok & f.is_finite()) {
+        let mut lo = 0usize;
+        for (k, f_out) in out.iter_mut().enumerate() {
+            let hi = ends[k] as usize;
+            if !f_out.is_finite() {
+                let i = base + k;
+                let row = &cx.table[usize::from(cx.class[i])];
+                let acc = coincident_sum(cx, i, pos[i], row, &list[lo..hi]);
+                *f_out = acc[0] + acc[1];
+            }
+            lo = hi;
+        }
+    }
+}
+
+/// The general loop: any pair law (`FAST`: the harmonic class table with a
+/// branch on contact), and with `SUMS` the pair sums. Partial sums as in
+/// [`harmonic_chunk`], so that both give the same force bits.
+#[inline(always)]
+fn general_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
+    cx: &Ctx<'_, P>,
+    base: usize,
+    out: &mut [DVec2],
+    ends: &[u32],
+    list: &[u32],
+    part: &mut Partial,
+) {
     if SUMS {
         part.sums = PairSums {
             contact_list: std::mem::take(&mut part.sums.contact_list),
@@ -526,10 +633,7 @@ fn run_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
         };
         part.sums.contact_list.clear();
     }
-    let (pos, g, half_l) = (cx.pos, cx.g, cx.half_l);
-    let base = c * CHUNK;
-    let ends = &cx.end[base..base + out.len()];
-    let ref_pos = &cx.ref_pos[base..base + out.len()];
+    let pos = cx.pos;
     let mut lo = 0usize;
     for (k, f_out) in out.iter_mut().enumerate() {
         let i = base + k;
@@ -537,38 +641,8 @@ fn run_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
         let entries = &list[lo..hi];
         lo = hi;
         let p_i = pos[i];
-        // Two partial sums, over the even and the odd entries, added at the
-        // end: a fixed order (the same bits for any thread count) that halves
-        // the dependency chain of the accumulation (~12% faster).
         let mut acc = [DVec2::ZERO; 2];
-        if FAST && !SUMS {
-            // Branch-free: a listed pair that is not in contact gets a zero
-            // factor (about half the entries are; a branch would mispredict).
-            // Coincident centres are caught after the loop (a test per entry
-            // would cost ~8%).
-            let row = &cx.table[usize::from(cx.class[i])];
-            // Two entries at a time: their square roots and divisions in one
-            // packed instruction each (they share one execution unit, the
-            // bottleneck once the accumulation chain is split; ~10%). Packed
-            // sqrt and division are IEEE operations: the bits of the scalar form.
-            let prep = |e: u32| -> (DVec2, f64, &Coef) {
-                let co = &row[((e >> CLASS_SHIFT) & 1) as usize];
-                let sep = p_i - pos[(e >> J_SHIFT) as usize] - cx.shifts[(e & IMAGE_MASK) as usize];
-                (sep, sep.length_squared(), co)
-            };
-            let mut pairs = entries.chunks_exact(2);
-            for two in &mut pairs {
-                let (sa, ra, ca) = prep(two[0]);
-                let (sb, rb, cb) = prep(two[1]);
-                let inv = (wide::f64x2::ONE / wide::f64x2::new([ra, rb]).sqrt()).to_array();
-                acc[0] += harmonic_force(sa, ra, inv[0], ca);
-                acc[1] += harmonic_force(sb, rb, inv[1], cb);
-            }
-            for &e in pairs.remainder() {
-                let (sep, r2, co) = prep(e);
-                acc[0] += harmonic_force(sep, r2, 1.0 / r2.sqrt(), co);
-            }
-        } else if FAST {
+        if FAST {
             let row = &cx.table[usize::from(cx.class[i])];
             for (k, &e) in entries.iter().enumerate() {
                 let j = (e >> J_SHIFT) as usize;
@@ -606,33 +680,8 @@ fn run_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
                 }
             }
         }
-        let f_i = acc[0] + acc[1];
-        *f_out = f_i;
+        *f_out = acc[0] + acc[1];
     }
-    // Coincident centres (never seen in practice) give 0 * inf = NaN in the
-    // branch-free sums, and only then is the particle redone on the rare
-    // path: one pass over the chunk (in L1), not a test per particle.
-    if FAST && !SUMS && !out.iter().fold(true, |ok, f| ok & f.is_finite()) {
-        let mut lo = 0usize;
-        for (k, f_out) in out.iter_mut().enumerate() {
-            let hi = ends[k] as usize;
-            if !f_out.is_finite() {
-                let i = base + k;
-                let row = &cx.table[usize::from(cx.class[i])];
-                let acc = coincident_sum(cx, i, pos[i], row, &list[lo..hi]);
-                *f_out = acc[0] + acc[1];
-            }
-            lo = hi;
-        }
-    }
-    // The list's validity check, also a separate pass: in the loop above it
-    // would lengthen every particle's work.
-    part.moved2 = crate::max_ignoring_nan(
-        pos[base..base + out.len()]
-            .iter()
-            .zip(ref_pos)
-            .map(|(p, r)| nonaffine_moved2(*p, *r, g, half_l)),
-    );
 }
 
 /// The harmonic force on `i` of a listed pair at separation `sep`
