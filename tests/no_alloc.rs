@@ -1,6 +1,8 @@
 //! The step loop allocates nothing: after a warm-up, 1000 Heun and 1000
-//! Euler steps, neighbour rebuilds included, make no heap allocation (a
-//! counting global allocator; this file is its own test binary).
+//! Euler steps, neighbour rebuilds included, make no heap allocation, with
+//! the step loop on rayon and on the spinning pool (a counting global
+//! allocator, which also sees the pool's worker; this file is its own test
+//! binary).
 //!
 //! The loop runs inside a rayon pool (`install`): called from a thread
 //! outside the pool, every parallel loop injects a job into rayon's global
@@ -63,13 +65,20 @@ fn steps_and_rebuilds() {
     )
     .unwrap();
     d.run_steps(100, 0, &mut NoObserver).unwrap();
-    for integrator in ["heun", "euler"] {
+    for (integrator, spin_pool) in [
+        ("heun", false),
+        ("euler", false),
+        ("heun", true),
+        ("euler", true),
+    ] {
         let bx = d.current_box();
+        let mut list = VerletList::new(Harmonic::default(), 0.3).unwrap();
+        list.spin_pool = spin_pool;
         let mut e = ShearDriver::new(
             d.particles.clone(),
             bx,
             ShearParams::new(2e-3),
-            Box::new(VerletList::new(Harmonic::default(), 0.3).unwrap()),
+            Box::new(list),
             stepper_by_name(integrator).unwrap(),
         )
         .unwrap();
@@ -83,11 +92,11 @@ fn steps_and_rebuilds() {
         let rebuilt = e.rebuilds() - rebuilds;
         assert!(
             rebuilt > 0,
-            "{integrator}: no rebuild in the measured steps"
+            "{integrator} (spin pool {spin_pool}): no rebuild in the measured steps"
         );
         assert_eq!(
             allocated, 0,
-            "{integrator}: {allocated} allocations in 1000 steps ({rebuilt} rebuilds)"
+            "{integrator} (spin pool {spin_pool}): {allocated} allocations in 1000 steps ({rebuilt} rebuilds)"
         );
         d.particles = e.particles;
     }

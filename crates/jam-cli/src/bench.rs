@@ -75,7 +75,9 @@ fn driver_for(
 ) -> Result<ShearDriver, String> {
     let stepper = stepper_by_name(integrator)
         .ok_or_else(|| format!("unknown integrator {integrator:?}: use euler or heun"))?;
-    let field = VerletList::new(Harmonic::default(), skin).map_err(|e| e.to_string())?;
+    let mut field = VerletList::new(Harmonic::default(), skin).map_err(|e| e.to_string())?;
+    // As `jam run`: one simulation owning its threads polls between steps.
+    field.spin_pool = true;
     ShearDriver::new(
         particles,
         bx,

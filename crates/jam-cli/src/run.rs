@@ -571,7 +571,9 @@ fn make_driver(
     particles: Particles,
     bx: LeesEdwardsBox,
 ) -> Result<ShearDriver, String> {
-    let field = VerletList::new(Harmonic::default(), config.skin).map_err(|e| e.to_string())?;
+    let mut field = VerletList::new(Harmonic::default(), config.skin).map_err(|e| e.to_string())?;
+    // One simulation per process, owning its threads: poll between steps.
+    field.spin_pool = true;
     let stepper = stepper_by_name(&config.integrator)
         .ok_or_else(|| format!("unknown integrator {}", config.integrator))?;
     let mut params = ShearParams::new(config.rate);

@@ -27,6 +27,7 @@ pub mod neighbour;
 pub mod pair;
 pub mod particles;
 pub mod reduce;
+pub mod spin;
 pub mod xyz;
 
 pub use cells::{CellGrid, CellGridForces};

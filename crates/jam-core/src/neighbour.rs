@@ -52,6 +52,7 @@ use crate::forces::{
 use crate::geometry::LeesEdwardsBox;
 use crate::pair::{Harmonic, PairLaw};
 use crate::particles::Particles;
+use crate::spin::{Chunks, LazyPool, SpinPool};
 
 /// Particles per work unit of the parallel loops. Fixed, so that reductions
 /// are the same for any number of threads.
@@ -106,6 +107,16 @@ pub struct VerletList<P> {
     pub skin: f64,
     /// Sort the particles into cell order at every rebuild (default true).
     pub sort_on_rebuild: bool,
+    /// Run the loop of every time step on a [`SpinPool`] of as many threads
+    /// as the current rayon pool, whose idle workers poll instead of
+    /// sleeping (default false: rayon). It avoids a sleeping thread's
+    /// wake-up in every step, 7-20% of a two-thread step on a virtual
+    /// machine (see [`crate::spin`]); the bits are the same either way.
+    /// Turn it on for one simulation per process that owns its cores (as
+    /// the `jam` binary does); leave it off when several simulations share
+    /// the cores, since a polling worker holds its core for up to
+    /// [`SPIN`](crate::spin::SPIN) after each step.
+    pub spin_pool: bool,
     grid: CellGrid,
     built: bool,
     n: usize,
@@ -136,6 +147,9 @@ pub struct VerletList<P> {
     moved_bound: Option<(f64, f64)>,
     /// Full displacement scans made by `prepare`.
     scans: u64,
+    /// The pool of the fused step loop, started on first use with
+    /// `spin_pool` set.
+    pool: LazyPool,
 }
 
 #[derive(Clone, Debug, Default)]
@@ -163,6 +177,7 @@ impl<P: PairLaw + 'static> VerletList<P> {
             law,
             skin,
             sort_on_rebuild: true,
+            spin_pool: false,
             grid: CellGrid::new(),
             built: false,
             n: 0,
@@ -185,6 +200,7 @@ impl<P: PairLaw + 'static> VerletList<P> {
             rebuilds: 0,
             moved_bound: None,
             scans: 0,
+            pool: LazyPool::default(),
         })
     }
 
@@ -294,13 +310,18 @@ impl<P: PairLaw + 'static> VerletList<P> {
             half_l: 0.5 * l,
         };
         let (lists, partials) = (&self.lists, &mut self.partials[..]);
+        let pool = if self.spin_pool && rayon::current_num_threads() > 1 {
+            Some(self.pool.get())
+        } else {
+            None
+        };
         let fused = then.is_some();
         match (then, fast, request.any()) {
             (Some((out, update)), true, _) => {
-                run_all_then::<P, true>(&cx, forces, lists, partials, out, update);
+                run_all_then::<P, true>(pool, &cx, forces, lists, partials, out, update);
             }
             (Some((out, update)), false, _) => {
-                run_all_then::<P, false>(&cx, forces, lists, partials, out, update);
+                run_all_then::<P, false>(pool, &cx, forces, lists, partials, out, update);
             }
             (None, true, false) => run_all::<P, true, false>(&cx, forces, lists, partials),
             (None, true, true) => run_all::<P, true, true>(&cx, forces, lists, partials),
@@ -742,8 +763,13 @@ fn run_all<P: PairLaw, const FAST: bool, const SUMS: bool>(
 }
 
 /// As [`run_all`] (forces only), then each chunk's update while its forces
-/// are still in cache, in the same parallel loop.
+/// are still in cache, in the same parallel loop: the loop of every time
+/// step, on the spinning pool when there is one (see [`crate::spin`]), else
+/// on rayon. Each chunk writes only its own outputs, so the bits are the
+/// same either way.
+#[allow(clippy::too_many_arguments)]
 fn run_all_then<P: PairLaw, const FAST: bool>(
+    pool: Option<&mut SpinPool>,
     cx: &Ctx<'_, P>,
     forces: &mut [DVec2],
     lists: &[Vec<u32>],
@@ -751,16 +777,28 @@ fn run_all_then<P: PairLaw, const FAST: bool>(
     out: &mut [DVec2],
     update: &dyn BlockUpdate,
 ) {
-    forces
-        .par_chunks_mut(CHUNK)
-        .zip(out.par_chunks_mut(CHUNK))
-        .zip(lists.par_iter())
-        .zip(partials.par_iter_mut())
-        .enumerate()
-        .for_each(|(c, (((f, out), list), part))| {
-            run_chunk::<P, FAST, false>(cx, c, f, list, part);
-            part.update = update.update(c * CHUNK, f, out);
-        });
+    let chunk = |c: usize, f: &mut [DVec2], out: &mut [DVec2], part: &mut Partial| {
+        run_chunk::<P, FAST, false>(cx, c, f, &lists[c], part);
+        part.update = update.update(c * CHUNK, f, out);
+    };
+    let Some(pool) = pool else {
+        forces
+            .par_chunks_mut(CHUNK)
+            .zip(out.par_chunks_mut(CHUNK))
+            .zip(partials.par_iter_mut())
+            .enumerate()
+            .for_each(|(c, ((f, out), part))| chunk(c, f, out, part));
+        return;
+    };
+    let n_chunks = forces.len().div_ceil(CHUNK);
+    let (forces, out) = (Chunks::new(forces, CHUNK), Chunks::new(out, CHUNK));
+    let partials = Chunks::new(&mut partials[..n_chunks], 1);
+    pool.run(n_chunks, &|c| {
+        // SAFETY: `SpinPool::run` calls this job once per chunk index.
+        #[allow(unsafe_code)]
+        let (f, out, part) = unsafe { (forces.get(c), out.get(c), partials.get(c)) };
+        chunk(c, f, out, &mut part[0]);
+    });
 }
 
 impl<P: PairLaw + 'static> ForceField for VerletList<P> {
