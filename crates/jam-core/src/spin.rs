@@ -4,10 +4,10 @@
 //! **Why not rayon here.** A time step at N = 16384 on two threads is
 //! ~80 µs of work in one parallel region. Rayon's idle workers yield about
 //! 34 times and then sleep on a futex, and on a virtual machine waking a
-//! sleeping vCPU costs ~25–30 µs (measured here: a futex ping-pong round
-//! trip of 57–72 µs, against 5 µs spinning). Rayon's two threads slept
-//! about once per step between them (`perf stat`: ~5000 context switches
-//! in 6600 steps). MPI codes such as LAMMPS busy-poll and never pay it.
+//! sleeping vCPU costs ~25–35 µs (measured here by `docs/wake-latency.c`:
+//! a futex ping-pong round trip of 57–77 µs, against 5.4 µs spinning).
+//! Rayon's two threads slept about once per step between them (`perf
+//! stat`: ~5000 context switches in 6600 steps). MPI codes such as LAMMPS busy-poll and never pay it.
 //! This pool's workers poll (then yield) for [`SPIN`] after each region
 //! before they park, so within a run of steps no worker sleeps: in one
 //! process, alternating blocks of two drivers from the same state, the
