@@ -7,7 +7,9 @@
 //! Throughput is reported in elements/s = particle-steps per second (per
 //! force evaluation for the `forces` group). The sheared state is prepared
 //! by shearing a random packing to strain 0.5 at gammadot = 1e-2 and then
-//! 500 steps at 1e-4, and cached under `target/jam-bench-states/`.
+//! 500 steps at 1e-4, and cached under `target/jam-bench-states/`. The
+//! step benches run the step loop on the spinning pool, as `jam` does
+//! (`VerletList::spin_pool`); set `RAYON_NUM_THREADS` to choose the threads.
 
 #![allow(clippy::unwrap_used, missing_docs)]
 
@@ -48,11 +50,15 @@ fn steps(c: &mut Criterion, name: &str) {
     group.sample_size(10);
     for &n in &[16_384usize, 65_536, 262_144] {
         let (particles, bx) = common::sheared_state(n);
+        // As the `jam` binary runs it: the step loop on the spinning pool
+        // (as many threads as rayon's global pool).
+        let mut list = VerletList::new(Harmonic::default(), common::SKIN).unwrap();
+        list.spin_pool = true;
         let mut driver = ShearDriver::new(
             particles,
             bx,
             jam::integrate::ShearParams::new(common::RATE),
-            Box::new(VerletList::new(Harmonic::default(), common::SKIN).unwrap()),
+            Box::new(list),
             stepper_by_name(name).unwrap(),
         )
         .unwrap();
