@@ -40,11 +40,11 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 /// How long an idle worker keeps polling after a region before it parks.
-pub const SPIN: Duration = Duration::from_millis(2);
+pub const SPIN: Duration = Duration::from_micros(200);
 /// Of which the first part with the CPU's spin hint only; after it the
 /// worker yields between polls, so that other runnable threads (rayon's
 /// workers in a rebuild, say) get the core.
-const SPIN_HOT: Duration = Duration::from_micros(100);
+const SPIN_HOT: Duration = Duration::from_micros(50);
 
 /// One parallel loop, on the caller's stack for the duration of `run`.
 ///
@@ -334,17 +334,22 @@ impl<'a, T> Chunks<'a, T> {
 /// A lazily started [`SpinPool`] sized to the rayon pool it is used from,
 /// as a field: cloning gives an empty one (each clone starts its own).
 #[derive(Default)]
-pub(crate) struct LazyPool(Option<SpinPool>);
+pub(crate) struct LazyPool(Option<(usize, SpinPool)>);
 
 impl LazyPool {
     /// The pool for the current rayon thread count, started (or restarted,
-    /// when that count changed) on first use.
+    /// when that count changed) on first use. Keyed by the count asked
+    /// for, not the threads started, so that a failed spawn is not retried
+    /// at every call.
     pub(crate) fn get(&mut self) -> &mut SpinPool {
         let threads = rayon::current_num_threads();
-        if self.0.as_ref().is_some_and(|p| p.threads() != threads) {
+        if self.0.as_ref().is_some_and(|(t, _)| *t != threads) {
             self.0 = None;
         }
-        self.0.get_or_insert_with(|| SpinPool::new(threads))
+        &mut self
+            .0
+            .get_or_insert_with(|| (threads, SpinPool::new(threads)))
+            .1
     }
 }
 
@@ -356,6 +361,6 @@ impl Clone for LazyPool {
 
 impl std::fmt::Debug for LazyPool {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        self.0.fmt(f)
+        self.0.as_ref().map(|(_, pool)| pool).fmt(f)
     }
 }
