@@ -52,6 +52,8 @@ pub struct CellGrid {
     fill: Vec<u32>,
     /// Scratch: memory index of each id.
     by_id: Vec<u32>,
+    /// Scratch of [`follow_cell_order`](Self::follow_cell_order).
+    scratch_wrapped: Vec<DVec2>,
 }
 
 impl CellGrid {
@@ -146,6 +148,27 @@ impl CellGrid {
                 self.by_id = by_id;
             }
             _ => (0..pos.len()).for_each(&mut place),
+        }
+    }
+
+    /// The grid after the indexed particles have been reordered into
+    /// [`cell_order`](Self::cell_order): particle `k` is now the one that
+    /// was `cell_order()[k]`. The same grid as a [`rebuild`](Self::rebuild)
+    /// of the reordered positions with the same box and cell size (the
+    /// wrapped positions and cells are permuted, and in cell order a stable
+    /// counting sort is the identity), without the second sort.
+    pub fn follow_cell_order(&mut self) {
+        let order = &self.cell_particles;
+        self.scratch_wrapped.clear();
+        self.scratch_wrapped
+            .extend(order.iter().map(|&k| self.wrapped[k as usize]));
+        std::mem::swap(&mut self.wrapped, &mut self.scratch_wrapped);
+        self.fill.clear();
+        self.fill
+            .extend(order.iter().map(|&k| self.cell_of[k as usize]));
+        std::mem::swap(&mut self.cell_of, &mut self.fill);
+        for (k, slot) in self.cell_particles.iter_mut().enumerate() {
+            *slot = k as u32;
         }
     }
 

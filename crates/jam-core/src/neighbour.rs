@@ -428,7 +428,7 @@ impl<P: PairLaw + 'static> VerletList<P> {
             .rebuild_with_ids(&particles.pos, &particles.id, bx, radius);
         if self.sort_on_rebuild {
             self.apply_cell_order(particles);
-            self.grid.rebuild(&particles.pos, bx, radius);
+            self.grid.follow_cell_order();
         }
         self.build_strain = bx.strain;
         self.build_floor = bx.strain.floor();

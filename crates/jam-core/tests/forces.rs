@@ -97,6 +97,37 @@ proptest! {
         prop_assert_eq!(got, want, "n = {}, L = {}, cells = {}", n, bx.length, grid.cells_per_side());
     }
 
+    /// Following the cell order gives the grid that a second search of the
+    /// reordered positions gives: the same cell order (the identity), the
+    /// same wrapped positions and the same candidates, in the same order,
+    /// around every particle.
+    #[test]
+    fn following_the_cell_order_equals_a_second_search(seed in 0u64..10_000, n in 4usize..300,
+                                                       phi in 0.3f64..1.0, strain_ix in 0usize..7) {
+        let built = try_packing(n, phi, seed, EDGE_STRAINS[strain_ix]);
+        prop_assume!(built.is_some(), "box too small for the minimum image");
+        let (mut p, bx) = built.unwrap();
+        // Shuffle the ids, so the id order within a cell is not memory order.
+        p.id.reverse();
+        let radius = 1.7;
+        let mut grid = CellGrid::new();
+        grid.rebuild_with_ids(&p.pos, &p.id, &bx, radius);
+        let reordered: Vec<_> = grid.cell_order().iter().map(|&k| p.pos[k as usize]).collect();
+        let mut searched = CellGrid::new();
+        searched.rebuild(&reordered, &bx, radius);
+        grid.follow_cell_order();
+        prop_assert_eq!(grid.cell_order(), searched.cell_order());
+        let candidates = |g: &CellGrid| {
+            let mut all = Vec::new();
+            for i in 0..reordered.len() {
+                prop_assert_eq!(g.wrapped(i), searched.wrapped(i));
+                g.for_each_candidate(g.wrapped(i), radius, |j, sep, mx, my| all.push((i, j, sep, mx, my)));
+            }
+            Ok(all)
+        };
+        prop_assert_eq!(candidates(&grid)?, candidates(&searched)?);
+    }
+
     /// Cell-grid and Verlet-list forces and pair sums equal the brute force.
     #[test]
     fn fast_paths_equal_brute_force(seed in 0u64..10_000, n in 6usize..300, phi in 0.5f64..1.0,
