@@ -52,8 +52,6 @@ pub struct CellGrid {
     fill: Vec<u32>,
     /// Scratch: memory index of each id.
     by_id: Vec<u32>,
-    /// Scratch of [`follow_cell_order`](Self::follow_cell_order).
-    scratch_wrapped: Vec<DVec2>,
 }
 
 impl CellGrid {
@@ -156,13 +154,14 @@ impl CellGrid {
     /// was `cell_order()[k]`. The same grid as a [`rebuild`](Self::rebuild)
     /// of the reordered positions with the same box and cell size (the
     /// wrapped positions and cells are permuted, and in cell order a stable
-    /// counting sort is the identity), without the second sort.
-    pub fn follow_cell_order(&mut self) {
+    /// counting sort is the identity), without the second sort. `scratch`
+    /// is any buffer (its contents are replaced): the caller's, so that the
+    /// grid holds no third array of positions (16 bytes per particle).
+    pub fn follow_cell_order(&mut self, scratch: &mut Vec<DVec2>) {
         let order = &self.cell_particles;
-        self.scratch_wrapped.clear();
-        self.scratch_wrapped
-            .extend(order.iter().map(|&k| self.wrapped[k as usize]));
-        std::mem::swap(&mut self.wrapped, &mut self.scratch_wrapped);
+        scratch.clear();
+        scratch.extend(order.iter().map(|&k| self.wrapped[k as usize]));
+        std::mem::swap(&mut self.wrapped, scratch);
         self.fill.clear();
         self.fill
             .extend(order.iter().map(|&k| self.cell_of[k as usize]));

@@ -428,7 +428,8 @@ impl<P: PairLaw + 'static> VerletList<P> {
             .rebuild_with_ids(&particles.pos, &particles.id, bx, radius);
         if self.sort_on_rebuild {
             self.apply_cell_order(particles);
-            self.grid.follow_cell_order();
+            // `scratch_pos` now holds the positions before the sort; reused.
+            self.grid.follow_cell_order(&mut self.scratch_pos);
         }
         self.build_strain = bx.strain;
         self.build_floor = bx.strain.floor();

@@ -115,7 +115,7 @@ proptest! {
         let reordered: Vec<_> = grid.cell_order().iter().map(|&k| p.pos[k as usize]).collect();
         let mut searched = CellGrid::new();
         searched.rebuild(&reordered, &bx, radius);
-        grid.follow_cell_order();
+        grid.follow_cell_order(&mut Vec::new());
         prop_assert_eq!(grid.cell_order(), searched.cell_order());
         let candidates = |g: &CellGrid| {
             let mut all = Vec::new();
