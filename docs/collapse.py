@@ -12,7 +12,11 @@ the exp1 xi, the collapse variables `xi gammadot^(1/z)` and
 `phi_eff = phi - c E^(1/(2y))` (c = 1.54, y = 1.09) and p/gammadot; then
 the least-squares slopes of log(p/gammadot) and log xi against
 log(phi_J - phi_eff) over the points with `phi_J - phi_eff <= 0.005` (the
-paper's window), <= 0.02, and over all points. With --svg PREFIX it writes
+paper's window), <= 0.02, and over all points, and the local slopes between
+consecutive rates of each phi; each slope with a standard error from the
+errors of the points (E's blocking error, which sets that of
+phi_J - phi_eff, and those of p/gammadot and xi), by a seeded Monte Carlo
+over the points. With --svg PREFIX it writes
 PREFIX-xi.svg (the collapse) and PREFIX-eff.svg (p/gammadot and xi against
 phi_J - phi_eff). Standard library only.
 """
@@ -21,6 +25,7 @@ import csv
 import json
 import math
 import os
+import random
 import sys
 
 from sweep_runs import config, finished_runs, svg_plot
@@ -35,6 +40,8 @@ def one_run(d):
     phi, rate, e = cfg["phi"], abs(cfg["rate"]), s["E"]["mean"]
     xi = fit.get("xi")
     phi_eff = phi - C * e ** (1 / (2 * Y))
+    # d(phi_eff)/dE = -C/(2Y) E^(1/(2Y) - 1)
+    e_err = s["E"].get("error") or 0.0
     return {
         "phi": phi,
         "rate": rate,
@@ -44,20 +51,61 @@ def one_run(d):
         "xi_scaled": xi * rate**INV_Z if xi else None,
         "x_scaled": (phi - PHI_J) / rate**INV_ZNU,
         "E": e,
+        "E_err": e_err,
         "dphi_eff": PHI_J - phi_eff,
+        "dphi_eff_err": C / (2 * Y) * e ** (1 / (2 * Y) - 1) * e_err,
         "p_over_rate": s["p_over_rate"]["mean"],
         "p_over_rate_err": s["p_over_rate"]["error"],
     }
 
 
 def slope(pts):
+    """Least-squares slope of log y against log x over (x, y) points."""
     pts = [(math.log(x), math.log(y)) for x, y in pts if x > 0 and y and y > 0]
     if len(pts) < 2:
-        return None, len(pts)
+        return None
     mx = sum(p[0] for p in pts) / len(pts)
     my = sum(p[1] for p in pts) / len(pts)
     sxx = sum((p[0] - mx) ** 2 for p in pts)
-    return sum((p[0] - mx) * (p[1] - my) for p in pts) / sxx, len(pts)
+    return sum((p[0] - mx) * (p[1] - my) for p in pts) / sxx if sxx > 0 else None
+
+
+def slope_with_error(pts, draws=4000):
+    """(slope, standard error, points) of log y against log x over
+    (x, dx, y, dy): the error from redrawing every point within its
+    (Gaussian) errors, with a fixed seed, or, over more than two points,
+    the residual standard error of the fit where that is larger."""
+    pts = [p for p in pts if p[0] > 0 and p[2] and p[2] > 0]
+    b = slope([(x, y) for x, _, y, _ in pts])
+    if b is None:
+        return None, None, len(pts)
+    rng = random.Random(1)
+    bs = []
+    for _ in range(draws):
+        drawn = slope([(x + rng.gauss(0, dx or 0), y + rng.gauss(0, dy or 0))
+                       for x, dx, y, dy in pts])
+        if drawn is not None:
+            bs.append(drawn)
+    m = sum(bs) / len(bs)
+    err = math.sqrt(sum((v - m) ** 2 for v in bs) / (len(bs) - 1))
+    if len(pts) > 2:
+        # More than two points: the scatter about the line (which also holds
+        # any curvature, i.e. lack of fit) can exceed the points' errors.
+        lx = [math.log(x) for x, _, _, _ in pts]
+        ly = [math.log(y) for _, _, y, _ in pts]
+        mx, my = sum(lx) / len(lx), sum(ly) / len(ly)
+        sxx = sum((x - mx) ** 2 for x in lx)
+        ssr = sum((y - my - b * (x - mx)) ** 2 for x, y in zip(lx, ly))
+        err = max(err, math.sqrt(ssr / (len(pts) - 2) / sxx))
+    return b, err, len(pts)
+
+
+def exponents(sel):
+    """beta and nu (with errors, and the number of points) over runs `sel`."""
+    pb = [(r["dphi_eff"], r["dphi_eff_err"], r["p_over_rate"], r["p_over_rate_err"]) for r in sel]
+    pv = [(r["dphi_eff"], r["dphi_eff_err"], r["xi"], r["xi_err"]) for r in sel if r["xi"]]
+    fmt = lambda b, e, n: "" if b is None else f"{-b:.2f} +- {e:.2f} ({n} points)"
+    return fmt(*slope_with_error(pb)), fmt(*slope_with_error(pv))
 
 
 def main(argv):
@@ -78,12 +126,16 @@ def main(argv):
     for name, sel in [("phi_J - phi_eff <= 0.005", [r for r in runs if r["dphi_eff"] <= 0.005]),
                       ("phi_J - phi_eff <= 0.02", [r for r in runs if r["dphi_eff"] <= 0.02]),
                       ("all points", runs)]:
-        b, nb = slope([(r["dphi_eff"], r["p_over_rate"]) for r in sel])
-        v, nv = slope([(r["dphi_eff"], r["xi"]) for r in sel])
-        fb = "" if b is None else f"{-b:.2f}"
-        fv = "" if v is None else f"{-v:.2f}"
-        print(f"\n{name}: p/gammadot ~ (phi_J - phi_eff)^-beta, beta = {fb} ({nb} points); "
-              f"xi ~ (phi_J - phi_eff)^-nu, nu = {fv} ({nv} points)")
+        fb, fv = exponents(sel)
+        print(f"\n{name}: p/gammadot ~ (phi_J - phi_eff)^-beta, beta = {fb}; "
+              f"xi ~ (phi_J - phi_eff)^-nu, nu = {fv}")
+    print("\nLocal slopes between consecutive rates (beta; nu):")
+    for phi in sorted({r["phi"] for r in runs}):
+        chain = [r for r in runs if r["phi"] == phi]
+        for a, b in zip(chain, chain[1:]):
+            fb, fv = exponents([a, b])
+            print(f"  phi = {phi}, {a['rate']:g} -> {b['rate']:g} "
+                  f"(phi_J - phi_eff {a['dphi_eff']:.4f} -> {b['dphi_eff']:.4f}): {fb}; {fv}")
     if "--csv" in argv:
         with open(argv[argv.index("--csv") + 1], "w", newline="") as f:
             w = csv.DictWriter(f, fieldnames=list(runs[0].keys()))
