@@ -54,6 +54,9 @@ pub struct CellGrid {
     fill: Vec<u32>,
     /// Scratch: memory index of each id.
     by_id: Vec<u32>,
+    /// `cell_particles` is `0..N` (after [`follow_cell_order`](Self::follow_cell_order)):
+    /// a search reads each cell's run of positions directly.
+    in_cell_order: bool,
 }
 
 impl CellGrid {
@@ -91,6 +94,7 @@ impl CellGrid {
         bx: &LeesEdwardsBox,
         min_cell_size: f64,
     ) {
+        self.in_cell_order = false;
         self.length = bx.length;
         self.offset = bx.lees_edwards_offset();
         let n = (bx.length / (min_cell_size * (1.0 + CELL_SLACK))).floor();
@@ -172,6 +176,7 @@ impl CellGrid {
             .with_min_len(PAR_MIN)
             .enumerate()
             .for_each(|(k, slot)| *slot = k as u32);
+        self.in_cell_order = true;
     }
 
     /// Cells per side (1 when the box is too small for a cell search).
@@ -290,15 +295,27 @@ impl CellGrid {
                 let shift_x = f64::from(my) * delta + f64::from(mx) * l;
                 let range = row_cells[(c0 - q * ni) as usize] as usize
                     ..row_cells[(c1 - q * ni) as usize + 1] as usize;
-                for &j in &self.cell_particles[range] {
-                    let j = j as usize;
-                    let q = self.wrapped[j];
-                    visit(
-                        j,
-                        DVec2::new(p.x - q.x - shift_x, p.y - q.y - shift_y),
-                        mx,
-                        my,
-                    );
+                if self.in_cell_order {
+                    // The run's particles are `range` itself: no index load.
+                    for (j, q) in range.clone().zip(&self.wrapped[range]) {
+                        visit(
+                            j,
+                            DVec2::new(p.x - q.x - shift_x, p.y - q.y - shift_y),
+                            mx,
+                            my,
+                        );
+                    }
+                } else {
+                    for &j in &self.cell_particles[range] {
+                        let j = j as usize;
+                        let q = self.wrapped[j];
+                        visit(
+                            j,
+                            DVec2::new(p.x - q.x - shift_x, p.y - q.y - shift_y),
+                            mx,
+                            my,
+                        );
+                    }
                 }
                 c0 = c1 + 1;
             }
