@@ -3,7 +3,8 @@
 //! The state is prepared at the bench `N` (a random packing at
 //! `phi = 0.8433` sheared to strain 0.5 at `gammadot = 1e-2` with Heun, then
 //! 500 steps at the bench rate), or read from an extended-XYZ file. After a
-//! warm-up of `max(100, steps / 10)` steps, `steps` steps are timed inside a
+//! warm-up ([`DEFAULT_WARM_UP`] steps unless given: the LAMMPS peer
+//! script's, so that the two are timed alike), `steps` steps are timed inside a
 //! rayon pool of `threads` threads. Peak memory is the process's peak
 //! resident set (`VmHWM` of `/proc/self/status`), so it includes whatever
 //! the preparation needed.
@@ -26,6 +27,11 @@ pub const SETTLE_STEPS: u64 = 500;
 pub const RELAX_DT: f64 = 0.02;
 /// Relaxation steps from the random start.
 pub const RELAX_STEPS: u64 = 200;
+/// Untimed steps before the timed ones, unless given: those of the LAMMPS
+/// peer script (`../shared/peers/lammps/measure --warm`). With 10x fewer,
+/// two-thread figures at N = 16384 came out up to 25% lower and spread
+/// more (the second vCPU and the spinning pool coming up to speed).
+pub const DEFAULT_WARM_UP: u64 = 2000;
 /// Time step of every benchmark run.
 pub const BENCH_DT: f64 = 0.2;
 
@@ -40,6 +46,8 @@ pub struct BenchArgs {
     pub threads: usize,
     /// Timed steps (>= 1).
     pub steps: u64,
+    /// Untimed steps before them (default [`DEFAULT_WARM_UP`]).
+    pub warm_up: Option<u64>,
     /// Shear rate of the timed run (default 1e-4).
     pub rate: f64,
     /// Start from the last frame of this extended-XYZ file instead of preparing.
@@ -57,6 +65,7 @@ impl Default for BenchArgs {
             integrator: "euler".into(),
             threads: 1,
             steps: 2000,
+            warm_up: None,
             rate: 1e-4,
             from: None,
             skin: 0.3,
@@ -190,7 +199,7 @@ pub fn run_bench(args: &BenchArgs) -> Result<serde_json::Value, String> {
             &args.integrator,
             BENCH_DT,
         )?;
-        let warm_up = (args.steps / 10).max(100);
+        let warm_up = args.warm_up.unwrap_or(DEFAULT_WARM_UP);
         driver
             .run_steps(warm_up, 0, &mut NoObserver)
             .map_err(|e| e.to_string())?;

@@ -973,3 +973,42 @@ fn fit_power_recovers_an_exponent() {
     assert_eq!(v["details"]["n_points"].as_u64(), Some(7), "{v}");
     assert!(v["stderr"]["a"].as_f64().unwrap() > 0.0, "{v}");
 }
+
+/// `jam bench` times the steps it is given after the warm-up it is given,
+/// from a state it saved, and reports figures that agree with each other.
+#[test]
+fn bench_reports_the_steps_it_timed() {
+    let dir = tempfile::tempdir().unwrap();
+    let state = dir.path().join("state.xyz");
+    let state = state.to_str().unwrap();
+    run_ok(&["bench", "--n", "256", "--steps", "10", "--save", state]);
+    let out = run_ok(&[
+        "bench",
+        "--from",
+        state,
+        "--steps",
+        "30",
+        "--warm-up",
+        "7",
+        "--integrator",
+        "heun",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["n"], 256);
+    assert_eq!(v["steps"], 30);
+    assert_eq!(v["warm_up_steps"], 7);
+    assert_eq!(v["integrator"], "heun");
+    let seconds = v["seconds"].as_f64().unwrap();
+    let rate = v["particle_steps_per_s"].as_f64().unwrap();
+    assert!(seconds > 0.0);
+    assert!((rate * seconds / (256.0 * 30.0) - 1.0).abs() < 1e-9);
+    // Heun: two force evaluations per step.
+    let evals = v["force_evaluations_per_s"].as_f64().unwrap();
+    assert!((evals / rate - 2.0).abs() < 1e-9, "{evals} against {rate}");
+    assert!(v["neighbour_rebuilds"].as_u64().unwrap() <= 30);
+    fails(
+        &["bench", "--n", "256", "--steps", "0"],
+        1,
+        "steps must be >= 1",
+    );
+}
