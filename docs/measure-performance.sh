@@ -3,7 +3,8 @@
 # for each N and thread count, LAMMPS and jam Euler alternate REPEATS times
 # (LAMMPS first and last), then jam Heun once; one JSON line per point with
 # every figure, so the ratio can be taken against the neighbouring LAMMPS runs.
-# States: jam bench --n N --steps 10 --save /tmp/sN.xyz (once per N).
+# States: jam bench --n N --steps 10 --warm-up 0 --save /tmp/sN.xyz (once per N).
+# Both codes warm up 2000 untimed steps (jam bench's default, LAMMPS's --warm).
 J=${JAM:-target/release/jam}
 REPEATS=${REPEATS:-3}
 for n in ${NS:-16384 65536 262144}; do
