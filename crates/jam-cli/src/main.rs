@@ -196,9 +196,9 @@ struct BenchCli {
     /// Timed steps.
     #[arg(long, default_value_t = 2000)]
     steps: u64,
-    /// Untimed steps before the timed ones [default: 2000, as the LAMMPS peer script].
-    #[arg(long)]
-    warm_up: Option<u64>,
+    /// Untimed steps before the timed ones (the LAMMPS peer script's default).
+    #[arg(long, default_value_t = bench::DEFAULT_WARM_UP)]
+    warm_up: u64,
     /// Shear rate.
     #[arg(long, default_value_t = 1e-4)]
     rate: f64,
@@ -324,7 +324,7 @@ fn main() -> ExitCode {
             integrator: a.integrator,
             threads: a.threads,
             steps: a.steps,
-            warm_up: a.warm_up,
+            warm_up: Some(a.warm_up),
             rate: a.rate,
             from: a.from,
             skin: a.skin,
