@@ -69,9 +69,12 @@ struct Physics {
     /// Strain between samples of the statics.
     #[arg(long, default_value_t = 0.01)]
     sample_every: f64,
-    /// Strain between correlation frames.
+    /// Strain between line-correlation frames (g_x, g_y, g).
     #[arg(long, default_value_t = 0.1)]
     corr_every: f64,
+    /// Strain between window frames (C_rot, C_div).
+    #[arg(long, default_value_t = 0.1)]
+    window_every: f64,
     /// Strain between frames written to frames.xyz (0: none).
     #[arg(long, default_value_t = 0.0)]
     frames_every: f64,
@@ -226,6 +229,7 @@ fn config(p: &Physics, phi: f64, rate: f64) -> run::RunConfig {
         strain: p.strain,
         sample_every: p.sample_every,
         corr_every: p.corr_every,
+        window_every: Some(p.window_every),
         frames_every: p.frames_every,
         checkpoint_every: p.checkpoint_every,
         grid_h: p.grid_h,

@@ -50,8 +50,14 @@ pub struct RunConfig {
     pub strain: f64,
     /// Strain between samples of the statics.
     pub sample_every: f64,
-    /// Strain between correlation frames.
+    /// Strain between line-correlation frames (`g_x`, `g_y`, `g`).
     pub corr_every: f64,
+    /// Strain between window frames (`C_rot`, `C_div`); `None` (the runs
+    /// of jam before this setting existed): at every line-correlation frame.
+    /// A window frame costs ~85 Heun steps at N = 4096 against ~3 for a
+    /// line frame (docs/analysis.md, "Correlation frames: how often").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub window_every: Option<f64>,
     /// Strain between written frames (0: none).
     pub frames_every: f64,
     /// Strain between checkpoints.
@@ -108,6 +114,9 @@ impl RunConfig {
         }
         pos("sample-every", self.sample_every)?;
         pos("corr-every", self.corr_every)?;
+        if let Some(w) = self.window_every {
+            pos("window-every", w)?;
+        }
         non_neg("frames-every", self.frames_every)?;
         pos("checkpoint-every", self.checkpoint_every)?;
         pos("grid-h", self.grid_h)?;
@@ -257,8 +266,12 @@ pub struct Checkpoint {
     pub line_blocks: Vec<LineAccumulator>,
     /// Window accumulators per jackknife block.
     pub window_blocks: Vec<WindowAccumulator>,
-    /// Correlation frames so far.
+    /// Line-correlation frames so far.
     pub corr_frames: u64,
+    /// Window frames so far (absent in checkpoints written before
+    /// `window_every` existed, where it equals `corr_frames`).
+    #[serde(default)]
+    pub window_frames: Option<u64>,
     /// Correlation frames left out because two centres shared a grid box.
     #[serde(default)]
     pub corr_skipped: u64,
@@ -353,6 +366,7 @@ struct Accumulated {
     line_blocks: Vec<LineAccumulator>,
     window_blocks: Vec<WindowAccumulator>,
     corr_frames: u64,
+    window_frames: u64,
     corr_skipped: u64,
     frames_bytes: u64,
 }
@@ -361,8 +375,10 @@ struct Accumulated {
 struct Due<'a> {
     sample: bool,
     corr: bool,
+    window: bool,
     frame: bool,
     n_corr_total: u64,
+    n_window_total: u64,
     acc: &'a mut Accumulated,
     line: &'a mut LineCorrelator,
     windows: &'a mut WindowCorrelator,
@@ -384,28 +400,45 @@ impl Observer for Due<'_> {
             self.timeseries.flush()?;
             self.acc.samples.push(row);
         }
-        if self.corr {
+        if self.corr || self.window {
             let dv: Vec<DVec2> = f.forces.iter().map(|&x| x / f.k_d).collect();
-            let nb = self.acc.line_blocks.len() as u64;
-            let b = ((self.acc.corr_frames * nb) / self.n_corr_total.max(1)).min(nb - 1) as usize;
-            // Two centres in one grid box (a strong overlap) cannot be binned
-            // on the run's grid: that frame is left out of both correlations
-            // and counted, not silently dropped and not fatal to a long run.
-            match self
-                .line
-                .add_frame(&mut self.acc.line_blocks[b], f.positions, &dv, &f.bx)
-            {
-                Ok(()) => {
-                    self.windows.add_frame(
-                        &mut self.acc.window_blocks[b],
-                        f.positions,
-                        &dv,
-                        &f.bx,
-                    )?;
-                    self.acc.corr_frames += 1;
+            // Jackknife block of this frame: frames split in order into
+            // equal runs, for each kind of frame by its own count.
+            let block = |done: u64, total: u64, nb: usize| -> usize {
+                let nb = nb as u64;
+                ((done * nb) / total.max(1)).min(nb - 1) as usize
+            };
+            let mut window = self.window;
+            if self.corr {
+                let b = block(
+                    self.acc.corr_frames,
+                    self.n_corr_total,
+                    self.acc.line_blocks.len(),
+                );
+                // Two centres in one grid box (a strong overlap) cannot be binned
+                // on the run's grid: that frame is left out of both correlations
+                // and counted, not silently dropped and not fatal to a long run.
+                match self
+                    .line
+                    .add_frame(&mut self.acc.line_blocks[b], f.positions, &dv, &f.bx)
+                {
+                    Ok(()) => self.acc.corr_frames += 1,
+                    Err(jam_corr::CorrError::Collision { .. }) => {
+                        self.acc.corr_skipped += 1;
+                        window = false;
+                    }
+                    Err(e) => return Err(e.into()),
                 }
-                Err(jam_corr::CorrError::Collision { .. }) => self.acc.corr_skipped += 1,
-                Err(e) => return Err(e.into()),
+            }
+            if window {
+                let b = block(
+                    self.acc.window_frames,
+                    self.n_window_total,
+                    self.acc.window_blocks.len(),
+                );
+                self.windows
+                    .add_frame(&mut self.acc.window_blocks[b], f.positions, &dv, &f.bx)?;
+                self.acc.window_frames += 1;
             }
         }
         if self.frame {
@@ -465,6 +498,7 @@ fn begin(config: RunConfig, opts: &RunOptions, _lock: DirLock) -> Result<Value, 
         line_blocks: vec![LineAccumulator::new(); n_blocks],
         window_blocks: vec![WindowAccumulator::new(); n_blocks],
         corr_frames: 0,
+        window_frames: 0,
         corr_skipped: 0,
         frames_bytes: 0,
     };
@@ -530,6 +564,7 @@ pub fn resume(opts: &RunOptions) -> Result<Value, String> {
         line_blocks: ck.line_blocks,
         window_blocks: ck.window_blocks,
         corr_frames: ck.corr_frames,
+        window_frames: ck.window_frames.unwrap_or(ck.corr_frames),
         corr_skipped: ck.corr_skipped,
         frames_bytes: ck.frames_bytes,
     };
@@ -616,6 +651,7 @@ fn checkpoint(
         line_blocks: acc.line_blocks.clone(),
         window_blocks: acc.window_blocks.clone(),
         corr_frames: acc.corr_frames,
+        window_frames: Some(acc.window_frames),
         corr_skipped: acc.corr_skipped,
         frames_bytes: acc.frames_bytes,
         elapsed_seconds: elapsed,
@@ -650,6 +686,7 @@ fn execute(
     let transient = config.steps(config.transient);
     let k_sample = config.steps(config.sample_every);
     let k_corr = config.steps(config.corr_every);
+    let k_window = config.steps(config.window_every.unwrap_or(config.corr_every));
     let k_frames = config.steps(config.frames_every);
     let k_ckpt = config.steps(config.checkpoint_every);
     let n_corr_total = (total / k_corr).saturating_sub(transient / k_corr);
@@ -659,11 +696,21 @@ fn execute(
             config.corr_every
         ));
     }
+    let n_window_total = (total / k_window).saturating_sub(transient / k_window);
+    if n_window_total == 0 {
+        return Err(format!(
+            "no window frame falls after the transient: lower --window-every ({}) or raise --strain",
+            config.window_every.unwrap_or(config.corr_every)
+        ));
+    }
     // Jackknife blocks of correlation frames (fixed for the whole run).
     let n_blocks = n_corr_total.min(10) as usize;
     if acc.line_blocks.len() != n_blocks {
         acc.line_blocks = vec![LineAccumulator::new(); n_blocks];
-        acc.window_blocks = vec![WindowAccumulator::new(); n_blocks];
+    }
+    let n_window_blocks = n_window_total.min(10) as usize;
+    if acc.window_blocks.len() != n_window_blocks {
+        acc.window_blocks = vec![WindowAccumulator::new(); n_window_blocks];
     }
     let mut line = LineCorrelator::new(GridSpec::with_h_max(config.grid_h));
     let mut windows = WindowCorrelator::new(WindowSpec {
@@ -704,8 +751,10 @@ fn execute(
         let due = Due {
             sample: after && s.is_multiple_of(k_sample),
             corr: after && s.is_multiple_of(k_corr),
+            window: after && s.is_multiple_of(k_window),
             frame: k_frames > 0 && s.is_multiple_of(k_frames),
             n_corr_total,
+            n_window_total,
             acc: &mut acc,
             line: &mut line,
             windows: &mut windows,
@@ -713,7 +762,7 @@ fn execute(
             frames: &frames_path,
             phi: config.phi,
         };
-        if due.sample || due.corr || due.frame {
+        if due.sample || due.corr || due.window || due.frame {
             let mut due = due;
             driver.observe(&mut due).map_err(|e| e.to_string())?;
         }
@@ -839,6 +888,7 @@ fn finish(dir: &Path, config: &RunConfig, length: f64, acc: &Accumulated) -> Res
         "rate": config.rate,
         "samples": acc.samples.len(),
         "corr_frames": acc.corr_frames,
+        "window_frames": acc.window_frames,
         "corr_frames_skipped": acc.corr_skipped,
         "corr_warning": (acc.corr_skipped > 0).then(|| format!(
             "{} correlation frames were left out: two particle centres shared a grid box; use a smaller --grid-h",

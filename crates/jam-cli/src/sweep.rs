@@ -82,6 +82,13 @@ fn same_parameters(dir: &Path, wanted: &RunConfig) -> Result<(), String> {
     for v in [&mut saved, &mut wanted] {
         if let Some(map) = v.as_object_mut() {
             map.remove("from");
+            // Runs from before `window_every` took windows at every
+            // correlation frame: the same as asking for that interval.
+            if !map.contains_key("window_every")
+                && let Some(corr) = map.get("corr_every").cloned()
+            {
+                map.insert("window_every".into(), corr);
+            }
         }
     }
     if saved == wanted {

@@ -1012,3 +1012,40 @@ fn bench_reports_the_steps_it_timed() {
         "steps must be >= 1",
     );
 }
+
+/// Windows on their own interval see the same configurations as a run whose
+/// line correlations share that interval (observation does not change the
+/// dynamics), and line frames do not depend on the window interval.
+#[test]
+fn window_interval_is_independent_of_the_line_interval() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    small_run(&a, &["--corr-every", "0.1", "--window-every", "0.3"]);
+    small_run(&b, &["--corr-every", "0.3", "--window-every", "0.3"]);
+    let (sa, sb) = (json(&a.join("summary.json")), json(&b.join("summary.json")));
+    // Strain 0.5 .. 2 after the transient: 15 line frames at 0.1, 5 at 0.3.
+    assert_eq!(sa["corr_frames"], 15);
+    assert_eq!(sa["window_frames"], 5);
+    assert_eq!(sb["corr_frames"], 5);
+    assert_eq!(
+        std::fs::read(a.join("windows.csv")).unwrap(),
+        std::fs::read(b.join("windows.csv")).unwrap()
+    );
+    assert_eq!(
+        std::fs::read(a.join("timeseries.csv")).unwrap(),
+        std::fs::read(b.join("timeseries.csv")).unwrap()
+    );
+    let c = tmp.path().join("c");
+    small_run(&c, &["--corr-every", "0.1", "--window-every", "0.1"]);
+    assert_eq!(
+        std::fs::read(a.join("corr.csv")).unwrap(),
+        std::fs::read(c.join("corr.csv")).unwrap()
+    );
+    let out = jam()
+        .args(["run", "--out", tmp.path().join("d").to_str().unwrap()])
+        .args(["--window-every", "0", "--quiet"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--window-every must be"));
+}
