@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use jam_fit::{fit_exp1, fit_exp2, fit_power, fit_protocol};
+use jam_fit::{Protocol, fit_exp1, fit_exp2, fit_power, fit_protocol_with};
 use serde_json::{Value, json};
 
 use crate::fitting::{outcome_json, status_json};
@@ -68,7 +68,7 @@ pub fn fit_file(
             ))
         }
         "auto" => {
-            let o = fit_protocol(&xs, &ys, sig, l).map_err(e)?;
+            let o = fit_protocol_with(&xs, &ys, sig, l, &Protocol::PAPER).map_err(e)?;
             let full = outcome_json(&o);
             let chosen = if full["model"] == "exp1" {
                 &full["exp1"]

@@ -2,8 +2,9 @@
 
 use jam_corr::{LineAccumulator, LineCorrelations};
 use jam_fit::{
-    Exp1Params, Exp2Params, FitError, FitReport, ModelChoice, ProtocolOutcome, exp1_model,
-    exp2_model, fit_exp1, fit_exp2, fit_protocol, jackknife_error,
+    Exp1Params, Exp2Params, FitError, FitReport, ModelChoice, Protocol, ProtocolOutcome,
+    exp1_model, exp2_model, fit_exp1, fit_exp2, fit_protocol_with, jackknife_error,
+    start_systematic,
 };
 use serde_json::{Value, json};
 
@@ -113,8 +114,14 @@ pub fn outcome_json(o: &ProtocolOutcome) -> Value {
     json!({
         "model": model,
         "why": why,
+        "start": o.start.start,
+        "start_iterations": o.start.iterations,
+        "start_converged": o.start.converged,
+        "non_quadratic": o.non_quadratic,
         "exp2": report_json(&o.exp2),
         "exp1": o.exp1.as_ref().map(report_json),
+        "exp2_shifted": o.exp2_shifted.iter().map(|r| r.as_ref().map(report_json)).collect::<Vec<_>>(),
+        "exp1_shifted": o.exp1_shifted.iter().map(|r| r.as_ref().map(report_json)).collect::<Vec<_>>(),
     })
 }
 
@@ -123,11 +130,14 @@ enum Chosen {
     Exp1(FitReport<Exp1Params>),
 }
 
-/// Fit the pooled g with the paper's protocol and estimate the errors of the
-/// fitted quantities by a jackknife over the blocks of frames.
+/// Fit the pooled g with the paper's protocol ([`Protocol::PAPER`]:
+/// docs/analysis.md, "The fit range and its systematic error") and estimate
+/// the errors of the fitted quantities by a jackknife over the blocks of
+/// frames; the start shift gives the systematic error beside them, and
+/// exp1's `xi` (the paper's comparison) comes with its own jackknife error.
 pub fn fit_with_jackknife(line: &LineCorrelations, blocks: &[LineAccumulator], l: f64) -> RunFit {
     let (x, g) = fit_points(line);
-    let outcome = match fit_protocol(&x, &g, None, l) {
+    let outcome = match fit_protocol_with(&x, &g, None, l, &Protocol::PAPER) {
         Ok(o) => o,
         Err(e) => {
             let msg = e.to_string();
@@ -144,9 +154,19 @@ pub fn fit_with_jackknife(line: &LineCorrelations, blocks: &[LineAccumulator], l
     // Jackknife: refit each leave-one-block-out g with the chosen model and range.
     let loo = LineAccumulator::leave_one_out(blocks).unwrap_or_default();
     let mut samples: Vec<Vec<f64>> = Vec::new();
+    let comparison = match (&chosen, &outcome.exp1) {
+        (Chosen::Exp2(_), Some(r)) => Some(r.clone()),
+        _ => None,
+    };
+    let mut comparison_xi: Vec<f64> = Vec::new();
     for acc in &loo {
         let Ok(res) = acc.result() else { continue };
         let (xj, gj) = fit_points(&res);
+        if let Some(c) = &comparison
+            && let Ok(f) = fit_exp1(&xj, &gj, None, l, Some(c.range))
+        {
+            comparison_xi.push(f.params.xi);
+        }
         let v: Result<Vec<f64>, FitError> = match &chosen {
             Chosen::Exp2(r) => fit_exp2(&xj, &gj, None, l, Some(r.range)).map(|f| {
                 vec![
@@ -174,17 +194,28 @@ pub fn fit_with_jackknife(line: &LineCorrelations, blocks: &[LineAccumulator], l
     let summary = match &chosen {
         Chosen::Exp2(r) => {
             let p = r.params;
+            let sys = |q: fn(&Exp2Params) -> f64| start_systematic(r, &outcome.exp2_shifted, q);
+            let comparison_error = (comparison_xi.len() == loo.len() && loo.len() >= 2)
+                .then(|| jackknife_error(&comparison_xi).ok())
+                .flatten();
             let s = json!({
                 "model": "exp2",
                 "status": status_json(&r.status),
+                "non_quadratic": outcome.non_quadratic,
                 "A": p.a, "A_error": jk(0),
-                "xi": p.xi, "xi_error": jk(1),
+                "xi": p.xi, "xi_error": jk(1), "xi_systematic": sys(|p| p.xi),
                 "B": p.b, "B_error": jk(2),
-                "ell": p.ell, "ell_error": jk(3),
+                "ell": p.ell, "ell_error": jk(3), "ell_systematic": sys(|p| p.ell),
                 "B_over_A": p.b / p.a, "B_over_A_error": jk(4),
+                "B_over_A_systematic": sys(|p| p.b / p.a),
                 "error_source": "jackknife over blocks of frames",
+                "systematic_source": "largest change with the fit start moved by -50 % and +50 %",
                 "jackknife_blocks": loo.len(),
                 "range": [r.range.0, r.range.1],
+                "start_converged": outcome.start.converged,
+                "xi_exp1": comparison.as_ref().map(|c| c.params.xi),
+                "xi_exp1_error": comparison_error,
+                "exp1_range": comparison.as_ref().map(|c| [c.range.0, c.range.1]),
             });
             s
         }
@@ -196,6 +227,7 @@ pub fn fit_with_jackknife(line: &LineCorrelations, blocks: &[LineAccumulator], l
                 "exp2_status": status_json(&outcome.exp2.status),
                 "A": p.a, "A_error": jk(0),
                 "xi": p.xi, "xi_error": jk(1),
+                "xi_systematic": start_systematic(r, &outcome.exp1_shifted, |p| p.xi),
                 "Bbar": p.b_bar, "Bbar_error": jk(2),
                 "ell": Value::Null, "B": Value::Null, "B_over_A": Value::Null,
                 "error_source": "jackknife over blocks of frames",

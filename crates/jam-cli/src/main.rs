@@ -69,10 +69,13 @@ struct Physics {
     /// Strain between samples of the statics.
     #[arg(long, default_value_t = 0.01)]
     sample_every: f64,
-    /// Strain between line-correlation frames (g_x, g_y, g).
-    #[arg(long, default_value_t = 0.1)]
+    /// Strain between line-correlation frames (g_x, g_y, g). The default
+    /// is below the measured decorrelation strain of g(x) at every rate
+    /// measured (docs/analysis.md, "Correlation frames: how often").
+    #[arg(long, default_value_t = 0.01)]
     corr_every: f64,
-    /// Strain between window frames (C_rot, C_div).
+    /// Strain between window frames (C_rot, C_div); each costs ~85 Heun
+    /// steps at N = 4096, so the default keeps that to ~17 % at 1e-3.
     #[arg(long, default_value_t = 0.1)]
     window_every: f64,
     /// Strain between frames written to frames.xyz (0: none).

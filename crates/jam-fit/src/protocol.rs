@@ -40,16 +40,147 @@ pub enum ModelChoice {
     },
 }
 
-/// Result of [`fit_protocol`].
+/// Result of [`fit_protocol`] and [`fit_protocol_with`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct ProtocolOutcome {
     /// Which model is the result, and why.
     pub choice: ModelChoice,
-    /// The exp2 fit on the default range `[2, L/2]` (always done).
+    /// The exp2 fit on `[start, L/2]` (always done; `start` is 2 for
+    /// [`fit_protocol`], from the [`StartRule`] for [`fit_protocol_with`]).
     pub exp2: FitReport<Exp2Params>,
-    /// The exp1 fit, present exactly when `choice` is [`ModelChoice::Exp1`].
-    /// Its own [`FitReport::status`] may again be ill-determined.
+    /// The exp1 fit: present when `choice` is [`ModelChoice::Exp1`], and
+    /// always when [`Protocol::exp1_comparison`] is set (the paper's
+    /// comparison). Its own [`FitReport::status`] may again be ill-determined.
     pub exp1: Option<FitReport<Exp1Params>>,
+    /// The start of the exp2 range and how it was found.
+    pub start: StartOutcome,
+    /// `true` when exp2 was accepted although chi^2 is not quadratic along
+    /// some parameter ([`IllReason::NonQuadraticChi2`] its only reasons):
+    /// its covariance errors are then not to be used; take jackknife (or
+    /// profile) intervals instead, as `jam run` does.
+    pub non_quadratic: bool,
+    /// The chosen model refitted with the start moved by `-shift` and
+    /// `+shift` ([`Protocol::start_shift`]), the end kept, for the
+    /// systematic error of the start ([`start_systematic`]). Entries are
+    /// `None` where that fit failed (too few points); empty when the
+    /// protocol asked for no shift.
+    pub exp2_shifted: Vec<Option<FitReport<Exp2Params>>>,
+    /// The same for exp1, when it is the choice.
+    pub exp1_shifted: Vec<Option<FitReport<Exp1Params>>>,
+}
+
+/// Where the exp2 fit range starts (docs/analysis.md, "The fit range and
+/// its systematic error").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StartRule {
+    /// A fixed `x`.
+    Fixed(f64),
+    /// `factor * xi`, never below `floor`, with `xi` from the fit on that
+    /// range, iterated from `floor` until the set of points in the range no
+    /// longer changes (at most [`MAX_START_ITERATIONS`] fits).
+    MultipleOfXi {
+        /// Start over `xi`.
+        factor: f64,
+        /// Smallest start.
+        floor: f64,
+    },
+}
+
+/// How the start of the exp2 range came out.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StartOutcome {
+    /// The start used.
+    pub start: f64,
+    /// exp2 fits made to find it (1 for a fixed start).
+    pub iterations: usize,
+    /// `false` when [`StartRule::MultipleOfXi`] stopped at
+    /// [`MAX_START_ITERATIONS`] without a fixed point, or at a fit that was
+    /// not acceptable (then the start is that fit's).
+    pub converged: bool,
+}
+
+/// Most exp2 fits made to find a [`StartRule::MultipleOfXi`] start.
+pub const MAX_START_ITERATIONS: usize = 20;
+
+/// A fit protocol: where the exp2 range starts, which verdicts reject exp2,
+/// and the start shift for the systematic error.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Protocol {
+    /// The start of the exp2 range.
+    pub start: StartRule,
+    /// Accept exp2 when [`IllReason::NonQuadraticChi2`] is its only reason
+    /// (the errors then come from a jackknife, not the covariance).
+    pub accept_non_quadratic: bool,
+    /// Relative shift of the start (0.5: refit from `0.5 start` and
+    /// `1.5 start`); 0 for none.
+    pub start_shift: f64,
+    /// Fit exp1 beside an accepted exp2 (the paper's comparison).
+    pub exp1_comparison: bool,
+}
+
+impl Protocol {
+    /// [`fit_protocol`]: exp2 from `x = 2`, every verdict rejects, no shift.
+    pub const FIXED_START: Protocol = Protocol {
+        start: StartRule::Fixed(DEFAULT_X_MIN),
+        accept_non_quadratic: false,
+        start_shift: 0.0,
+        exp1_comparison: false,
+    };
+    /// The protocol of `jam run` and `jam sweep` (docs/analysis.md, "The fit
+    /// range and its systematic error"): exp2 from `max(2, xi)`, iterated;
+    /// a non-quadratic chi^2 alone does not reject exp2; the start moved by
+    /// ±50 % for the systematic error; exp1 always fitted beside it.
+    pub const PAPER: Protocol = Protocol {
+        start: StartRule::MultipleOfXi {
+            factor: 1.0,
+            floor: DEFAULT_X_MIN,
+        },
+        accept_non_quadratic: true,
+        start_shift: 0.5,
+        exp1_comparison: true,
+    };
+
+    fn accepts(&self, r: &FitReport<Exp2Params>) -> bool {
+        r.status.is_ok()
+            || (self.accept_non_quadratic
+                && r.status
+                    .reasons()
+                    .iter()
+                    .all(|r| matches!(r, IllReason::NonQuadraticChi2 { .. })))
+    }
+}
+
+/// The systematic error of a quantity from the start shift: the largest
+/// `|q(shifted) - q(central)|` over the shifted fits that ran; `None` when
+/// none ran or a value is not finite.
+///
+/// ```
+/// use jam_fit::{exp2_model, fit_protocol_with, start_systematic, Exp2Params, Protocol};
+/// let truth = Exp2Params { a: 1.0, xi: 3.0, b: 0.3, ell: 15.0 };
+/// let x: Vec<f64> = (1..300).map(|k| k as f64 * 0.5).collect();
+/// let y: Vec<f64> = x.iter().map(|&x| exp2_model(x, &truth, 150.0)).collect();
+/// let out = fit_protocol_with(&x, &y, None, 150.0, &Protocol::PAPER)?;
+/// assert!((out.start.start - 3.0).abs() < 1e-9); // xi = 3 is above the floor 2
+/// // exact data: every start gives the truth
+/// let sys = start_systematic(&out.exp2, &out.exp2_shifted, |p| p.ell).unwrap();
+/// assert!(sys < 1e-6);
+/// # Ok::<(), jam_fit::FitError>(())
+/// ```
+pub fn start_systematic<P>(
+    central: &FitReport<P>,
+    shifted: &[Option<FitReport<P>>],
+    q: impl Fn(&P) -> f64,
+) -> Option<f64> {
+    let c = q(&central.params);
+    let mut worst: Option<f64> = None;
+    for r in shifted.iter().flatten() {
+        let d = (q(&r.params) - c).abs();
+        if !d.is_finite() {
+            return None;
+        }
+        worst = Some(worst.map_or(d, |w: f64| w.max(d)));
+    }
+    worst
 }
 
 /// Location of a significant interior minimum of the data on `[2, L/2]`.
@@ -132,24 +263,115 @@ pub fn fit_protocol(
     sigma: Option<&[f64]>,
     l: f64,
 ) -> Result<ProtocolOutcome, FitError> {
-    let exp2 = fit_exp2(x, y, sigma, l, None)?;
-    if exp2.status.is_ok() {
+    fit_protocol_with(x, y, sigma, l, &Protocol::FIXED_START)
+}
+
+/// The exp2 fit on `[start, L/2]` with the start found by `rule`.
+fn exp2_with_start(
+    x: &[f64],
+    y: &[f64],
+    sigma: Option<&[f64]>,
+    l: f64,
+    protocol: &Protocol,
+) -> Result<(FitReport<Exp2Params>, StartOutcome), FitError> {
+    let (factor, floor) = match protocol.start {
+        StartRule::Fixed(start) => {
+            let fit = fit_exp2(x, y, sigma, l, Some((start, 0.5 * l)))?;
+            let outcome = StartOutcome {
+                start,
+                iterations: 1,
+                converged: true,
+            };
+            return Ok((fit, outcome));
+        }
+        StartRule::MultipleOfXi { factor, floor } => (factor, floor),
+    };
+    let mut start = floor;
+    for k in 1..=MAX_START_ITERATIONS {
+        let fit = fit_exp2(x, y, sigma, l, Some((start, 0.5 * l)))?;
+        let next = (factor * fit.params.xi).max(floor);
+        // The fit sees only the points in its range: a start that keeps the
+        // same first point is the same fit, so that is the fixed point.
+        let same_points = next.is_finite()
+            && x.partition_point(|&v| v < next) == x.partition_point(|&v| v < start);
+        let acceptable = protocol.accepts(&fit);
+        if same_points || !acceptable || k == MAX_START_ITERATIONS || !next.is_finite() {
+            let outcome = StartOutcome {
+                start,
+                iterations: k,
+                converged: same_points && acceptable,
+            };
+            return Ok((fit, outcome));
+        }
+        start = next;
+    }
+    unreachable!("the loop returns at its last iteration")
+}
+
+/// The starts `(1 - shift) start` and `(1 + shift) start` (none for shift 0).
+fn shifted_starts(start: f64, shift: f64) -> Vec<f64> {
+    if shift > 0.0 {
+        vec![(1.0 - shift) * start, (1.0 + shift) * start]
+    } else {
+        Vec::new()
+    }
+}
+
+/// [`fit_protocol`] with a chosen [`Protocol`]: the exp2 range starts as
+/// `protocol.start` says; exp2 is the result when it is well determined (or
+/// only non-quadratic, with [`Protocol::accept_non_quadratic`]); otherwise
+/// exp1 on `[2, 0.8 x_min]` (or `[2, L/4]`). The chosen model is refitted
+/// from the shifted starts for [`start_systematic`].
+///
+/// # Errors
+/// As [`fit_protocol`].
+pub fn fit_protocol_with(
+    x: &[f64],
+    y: &[f64],
+    sigma: Option<&[f64]>,
+    l: f64,
+    protocol: &Protocol,
+) -> Result<ProtocolOutcome, FitError> {
+    let (exp2, start) = exp2_with_start(x, y, sigma, l, protocol)?;
+    let shifts = shifted_starts(start.start, protocol.start_shift);
+    let exp1_range = |exp2: &FitReport<Exp2Params>| {
+        let noise = exp2.chi2_per_dof.max(0.0).sqrt();
+        let tau = exp2.residual_autocorrelation_time.unwrap_or(0.5);
+        match interior_minimum(x, y, sigma, l, noise, tau) {
+            Some(x_min) => (
+                Exp1Cutoff::BelowMinimum { x_min },
+                EXP1_CUTOFF_OF_MINIMUM * x_min,
+            ),
+            None => (Exp1Cutoff::NoInteriorMinimum, EXP1_CUTOFF_OF_L * l),
+        }
+    };
+    if protocol.accepts(&exp2) {
+        let exp2_shifted = shifts
+            .iter()
+            .map(|&s| fit_exp2(x, y, sigma, l, Some((s, exp2.range.1))).ok())
+            .collect();
+        let exp1 = if protocol.exp1_comparison {
+            let (_, hi) = exp1_range(&exp2);
+            fit_exp1(x, y, sigma, l, Some((DEFAULT_X_MIN, hi))).ok()
+        } else {
+            None
+        };
         return Ok(ProtocolOutcome {
             choice: ModelChoice::Exp2,
+            non_quadratic: !exp2.status.is_ok(),
             exp2,
-            exp1: None,
+            exp1,
+            start,
+            exp2_shifted,
+            exp1_shifted: Vec::new(),
         });
     }
-    let noise = exp2.chi2_per_dof.max(0.0).sqrt();
-    let tau = exp2.residual_autocorrelation_time.unwrap_or(0.5);
-    let (cutoff, hi) = match interior_minimum(x, y, sigma, l, noise, tau) {
-        Some(x_min) => (
-            Exp1Cutoff::BelowMinimum { x_min },
-            EXP1_CUTOFF_OF_MINIMUM * x_min,
-        ),
-        None => (Exp1Cutoff::NoInteriorMinimum, EXP1_CUTOFF_OF_L * l),
-    };
+    let (cutoff, hi) = exp1_range(&exp2);
     let exp1 = fit_exp1(x, y, sigma, l, Some((DEFAULT_X_MIN, hi)))?;
+    let exp1_shifted = shifted_starts(DEFAULT_X_MIN, protocol.start_shift)
+        .iter()
+        .map(|&s| fit_exp1(x, y, sigma, l, Some((s, hi))).ok())
+        .collect();
     Ok(ProtocolOutcome {
         choice: ModelChoice::Exp1 {
             reasons: exp2.status.reasons().to_vec(),
@@ -157,5 +379,9 @@ pub fn fit_protocol(
         },
         exp2,
         exp1: Some(exp1),
+        start,
+        non_quadratic: false,
+        exp2_shifted: Vec::new(),
+        exp1_shifted,
     })
 }

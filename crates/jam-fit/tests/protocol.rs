@@ -130,3 +130,127 @@ fn long_ell_with_interior_minimum_uses_exp1_below_minimum() {
         assert_eq!(e1.n_points, expected_points);
     }
 }
+
+/// The xi start: on exact exp2 data the iteration stops at the first grid
+/// point at or above `xi`, and the reported fit is the plain exp2 fit on that
+/// range (a second, direct fit).
+#[test]
+fn xi_start_converges_to_the_first_point_past_xi() {
+    let l = 150.0;
+    for xi in [1.5, 3.1, 5.3, 8.7] {
+        let truth = Exp2Params {
+            a: 1.0,
+            xi,
+            b: 0.05,
+            ell: 4.0 * xi,
+        };
+        let x = common::grid(l, 300);
+        let y: Vec<f64> = x.iter().map(|&x| exp2_model(x, &truth, l)).collect();
+        let out = fit_protocol_with(&x, &y, None, l, &Protocol::PAPER).unwrap();
+        assert_eq!(out.choice, ModelChoice::Exp2, "xi = {xi}");
+        let expected = xi.max(DEFAULT_X_MIN);
+        assert!(out.start.converged);
+        // one fit at the floor, and at least a second one when xi lies above it
+        assert!(out.start.iterations > usize::from(xi > 2.0));
+        // the start is a fixed point: the points from it are those from xi
+        assert_eq!(
+            x.partition_point(|&v| v < out.start.start),
+            x.partition_point(|&v| v < expected),
+            "xi = {xi}: start {}",
+            out.start.start
+        );
+        let direct = fit_exp2(&x, &y, None, l, Some((out.start.start, 0.5 * l))).unwrap();
+        assert_eq!(direct.params, out.exp2.params);
+        assert!((out.exp2.params.xi - xi).abs() < 1e-6 * xi);
+        // the paper's comparison is always there
+        assert!(out.exp1.is_some());
+    }
+}
+
+/// A fixed start reproduces `fit_protocol` exactly.
+#[test]
+fn fixed_start_protocol_is_fit_protocol() {
+    let truth = Exp2Params {
+        a: 1.0,
+        xi: 3.0,
+        b: 0.3,
+        ell: 15.0,
+    };
+    let x = common::grid(L, 300);
+    let mut r = common::rng(77);
+    let y = common::noisy(&x, |x| exp2_model(x, &truth, L), 1e-3, &mut r);
+    let a = fit_protocol(&x, &y, None, L).unwrap();
+    let b = fit_protocol_with(&x, &y, None, L, &Protocol::FIXED_START).unwrap();
+    assert_eq!(a, b);
+    assert_eq!(a.start.start, DEFAULT_X_MIN);
+    assert!(a.exp2_shifted.is_empty() && !a.non_quadratic);
+}
+
+/// The start systematic is the largest change of the refits from
+/// `0.5 start` and `1.5 start`, computed here by direct fits.
+#[test]
+fn start_systematic_is_the_largest_shifted_change() {
+    let truth = Exp2Params {
+        a: 1.0,
+        xi: 4.0,
+        b: 0.1,
+        ell: 20.0,
+    };
+    let x = common::grid(L, 300);
+    let mut r = common::rng(5);
+    let y = common::noisy(&x, |x| exp2_model(x, &truth, L), 2e-3, &mut r);
+    let out = fit_protocol_with(&x, &y, None, L, &Protocol::PAPER).unwrap();
+    assert_eq!(out.choice, ModelChoice::Exp2);
+    let s = out.start.start;
+    let lo = fit_exp2(&x, &y, None, L, Some((0.5 * s, 0.5 * L))).unwrap();
+    let hi = fit_exp2(&x, &y, None, L, Some((1.5 * s, 0.5 * L))).unwrap();
+    let c = out.exp2.params.ell;
+    let want = (lo.params.ell - c).abs().max((hi.params.ell - c).abs());
+    let got = start_systematic(&out.exp2, &out.exp2_shifted, |p| p.ell).unwrap();
+    assert_eq!(got, want);
+    assert!(got > 0.0, "noisy data move with the start");
+}
+
+/// A chi^2 that is not quadratic does not reject exp2 under the paper's
+/// protocol, and only that verdict is let through.
+#[test]
+fn non_quadratic_alone_does_not_reject_exp2() {
+    let x = common::grid(L, 300);
+    let mut seen = 0;
+    let only_nq = Protocol {
+        start: StartRule::Fixed(DEFAULT_X_MIN),
+        ..Protocol::PAPER
+    };
+    for s in 0..40 {
+        let truth = Exp2Params {
+            a: 1.0,
+            xi: 3.0,
+            b: 0.1,
+            ell: 15.0,
+        };
+        let mut r = common::rng(900 + s);
+        let y = common::noisy(&x, |x| exp2_model(x, &truth, L), 1e-2, &mut r);
+        let fixed = fit_protocol(&x, &y, None, L).unwrap();
+        let paper = fit_protocol_with(&x, &y, None, L, &only_nq).unwrap();
+        let reasons = fixed.exp2.status.reasons();
+        let all_nq = !reasons.is_empty()
+            && reasons
+                .iter()
+                .all(|r| matches!(r, IllReason::NonQuadraticChi2 { .. }));
+        if all_nq {
+            seen += 1;
+            assert_eq!(paper.choice, ModelChoice::Exp2);
+            assert!(paper.non_quadratic);
+        } else if reasons.is_empty() {
+            assert_eq!(paper.choice, ModelChoice::Exp2);
+            assert!(!paper.non_quadratic);
+        } else {
+            assert!(matches!(paper.choice, ModelChoice::Exp1 { .. }));
+        }
+        assert_eq!(fixed.exp2, paper.exp2);
+    }
+    assert!(
+        seen > 0,
+        "no case with NonQuadraticChi2 alone: the test saw nothing"
+    );
+}
