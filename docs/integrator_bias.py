@@ -14,15 +14,68 @@ r and p/gammadot (the measures of docs/reproduction.py). Standard library only.
 """
 
 import csv
+import json
 import math
 import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from reproduction import one_run  # noqa: E402
+from reproduction import first_peak, one_run  # noqa: E402
 from sweep_runs import config  # noqa: E402
 
 EVALS = {"euler": 1, "heun": 2}
+
+
+def window_measures(sum_rot, sum_div, windows, dr, length):
+    """r_max of C_rot and C_div and C_rot/C_div at r >= 0.6 L/2 from summed
+    window sums (the normalisation <|dv|^2>/2 cancels in all three)."""
+    w = []
+    for k in range(len(sum_rot)):
+        if windows[k] > 0:
+            w.append({"r": (k + 0.5) * dr, "c_rot": sum_rot[k] / windows[k],
+                      "c_div": sum_div[k] / windows[k]})
+    far = [x["c_rot"] / x["c_div"] for x in w if x["r"] >= 0.6 * length / 2]
+    return first_peak(w, "c_rot", smooth=1), first_peak(w, "c_div"), sum(far) / len(far)
+
+
+def x_min_gy(s_yy, pairs, length):
+    """x of the smallest g_y = C_yy(k)/C_yy(0), C_yy(k) = s_yy[k]/pairs[k], 0 < x < L/2."""
+    n = len(s_yy)
+    h = length / n
+    c0 = s_yy[0] / pairs[0]
+    pts = [(k * h, s_yy[k] / pairs[k] / c0) for k in range(1, n) if pairs[k] > 0 and k * h < length / 2]
+    return min(pts, key=lambda p: p[1])[0]
+
+
+def jackknife(blocks, f):
+    """Jackknife error of f(sums) over leave-one-block-out sums."""
+    keys = [k for k in blocks[0] if isinstance(blocks[0][k], list) and k != "grid"]
+    total = {k: [sum(b[k][i] for b in blocks) for i in range(len(blocks[0][k]))] for k in keys}
+    est = []
+    for b in blocks:
+        loo = {k: [t - v for t, v in zip(total[k], b[k])] for k, t in total.items()}
+        est.append(f(loo))
+    n = len(est)
+    out = []
+    for j in range(len(est[0])):
+        col = [e[j] for e in est]
+        m = sum(col) / n
+        out.append(math.sqrt((n - 1) / n * sum((c - m) ** 2 for c in col)))
+    return out
+
+
+def block_errors(d):
+    """Jackknife errors of (x_min g_y, r_max rot, r_max div, C_rot/C_div far)."""
+    path = os.path.join(d, "blocks.json")
+    if not os.path.exists(path):
+        return [None] * 4
+    b = json.load(open(path))
+    wp = b["windows"][0]["params"]
+    length = wp["length"]
+    (xe,) = jackknife(b["line"], lambda t: (x_min_gy(t["s_yy"], t["pairs"], length),))
+    we = jackknife(b["windows"], lambda t: window_measures(
+        t["sum_rot"], t["sum_div"], t["windows"], wp["dr"], length))
+    return [xe] + we
 
 
 def main(argv):
@@ -37,6 +90,7 @@ def main(argv):
             r["name"] = name
             r["cost"] = EVALS[cfg["integrator"]] / (abs(cfg["rate"]) * cfg["dt"])
             r["strain_sampled"] = cfg["strain"] - cfg["transient"]
+            r["x_min_err"], r["r_rot_err"], r["r_div_err"], r["far_err"] = block_errors(d)
             runs[name] = r
     ref = runs["heun-0.2"]
     print("| run | force evaluations per strain (rel.) | strain sampled | xi | xi - xi(Heun 0.2) | x_min g_y | r_max rot | r_max div | C_rot/C_div (far) | p/gammadot |")
@@ -51,17 +105,22 @@ def main(argv):
             "run": name, "cost_rel": r["cost"] / ref["cost"], "strain_sampled": r["strain_sampled"],
             "model": r["model"], "xi": r["xi"], "xi_err": r["xi_err"],
             "xi_diff_rel": d / ref["xi"], "xi_diff_sigma": d / e if e > 0 else None,
-            "x_min_gy": r["x_min_gy"], "r_max_rot": r["r_max_rot"], "r_max_div": r["r_max_div"],
-            "rot_over_div_far": r["rot_over_div_far"],
+            "x_min_gy": r["x_min_gy"], "x_min_gy_err": r["x_min_err"],
+            "r_max_rot": r["r_max_rot"], "r_max_rot_err": r["r_rot_err"],
+            "r_max_div": r["r_max_div"], "r_max_div_err": r["r_div_err"],
+            "rot_over_div_far": r["rot_over_div_far"], "rot_over_div_far_err": r["far_err"],
             "p_over_rate": r["p_over_rate"], "p_over_rate_err": r["p_over_rate_err"],
             "p_diff_sigma": dp / ep if ep > 0 else None,
         }
         table.append(row)
         diff = "reference" if name == "heun-0.2" else f"{100 * d / ref['xi']:+.1f} % ({d / e:+.1f} σ)"
         pd = "" if name == "heun-0.2" else f" ({dp / ep:+.1f} σ)"
+        pm = lambda v, e, f="{:.2f}": f.format(v) + ("" if e is None else " ± " + f.format(e))
         print(f"| {name} | {row['cost_rel']:.3f} | {row['strain_sampled']:g} | "
-              f"{r['xi']:.3f}({1000 * r['xi_err']:.0f}) {r['model']} | {diff} | {r['x_min_gy']:.2f} | "
-              f"{r['r_max_rot']:g} | {r['r_max_div']:g} | {r['rot_over_div_far']:.3f} | "
+              f"{r['xi']:.3f}({1000 * r['xi_err']:.0f}) {r['model']} | {diff} | "
+              f"{pm(r['x_min_gy'], r['x_min_err'])} | {pm(r['r_max_rot'], r['r_rot_err'], '{:.1f}')} | "
+              f"{pm(r['r_max_div'], r['r_div_err'], '{:.1f}')} | "
+              f"{pm(r['rot_over_div_far'], r['far_err'], '{:.3f}')} | "
               f"{r['p_over_rate']:.3f}({1000 * r['p_over_rate_err']:.0f}){pd} |")
     if out_csv:
         with open(out_csv, "w", newline="") as f:

@@ -4,7 +4,7 @@ use jam_corr::{LineAccumulator, LineCorrelations};
 use jam_fit::{
     Exp1Params, Exp2Params, FitError, FitReport, ModelChoice, Protocol, ProtocolOutcome,
     exp1_model, exp2_model, fit_exp1, fit_exp2, fit_protocol_with, jackknife_error,
-    start_systematic,
+    shifted_fit_counts, start_systematic,
 };
 use serde_json::{Value, json};
 
@@ -195,6 +195,20 @@ pub fn fit_with_jackknife(line: &LineCorrelations, blocks: &[LineAccumulator], l
         Chosen::Exp2(r) => {
             let p = r.params;
             let sys = |q: fn(&Exp2Params) -> f64| start_systematic(r, &outcome.exp2_shifted, q);
+            // The values from the low and the high start, for power laws
+            // that shift every rate's start together (jam sweep).
+            let shifted = |q: fn(&Exp2Params) -> f64| -> Vec<Option<f64>> {
+                outcome
+                    .exp2_shifted
+                    .iter()
+                    .map(|f| {
+                        f.as_ref()
+                            .filter(|f| shifted_fit_counts(f))
+                            .map(|f| q(&f.params))
+                            .filter(|v| v.is_finite())
+                    })
+                    .collect()
+            };
             let comparison_error = (comparison_xi.len() == loo.len() && loo.len() >= 2)
                 .then(|| jackknife_error(&comparison_xi).ok())
                 .flatten();
@@ -208,6 +222,9 @@ pub fn fit_with_jackknife(line: &LineCorrelations, blocks: &[LineAccumulator], l
                 "ell": p.ell, "ell_error": jk(3), "ell_systematic": sys(|p| p.ell),
                 "B_over_A": p.b / p.a, "B_over_A_error": jk(4),
                 "B_over_A_systematic": sys(|p| p.b / p.a),
+                "xi_shifted": shifted(|p| p.xi),
+                "ell_shifted": shifted(|p| p.ell),
+                "B_over_A_shifted": shifted(|p| p.b / p.a),
                 "error_source": "jackknife over blocks of frames",
                 "systematic_source": "largest change with the fit start moved by -50 % and +50 %",
                 "jackknife_blocks": loo.len(),
@@ -228,6 +245,7 @@ pub fn fit_with_jackknife(line: &LineCorrelations, blocks: &[LineAccumulator], l
                 "A": p.a, "A_error": jk(0),
                 "xi": p.xi, "xi_error": jk(1),
                 "xi_systematic": start_systematic(r, &outcome.exp1_shifted, |p| p.xi),
+                "xi_shifted": outcome.exp1_shifted.iter().map(|f| f.as_ref().filter(|f| shifted_fit_counts(f)).map(|f| f.params.xi)).collect::<Vec<_>>(),
                 "Bbar": p.b_bar, "Bbar_error": jk(2),
                 "ell": Value::Null, "B": Value::Null, "B_over_A": Value::Null,
                 "error_source": "jackknife over blocks of frames",

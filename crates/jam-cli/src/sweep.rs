@@ -126,7 +126,7 @@ fn get(v: &Value, path: &[&str]) -> Option<f64> {
 }
 
 fn write_outputs(out: &Path, rows: &[(f64, f64, Value)]) -> Result<Value, String> {
-    let cols: [(&str, &[&str]); 14] = [
+    let cols: [(&str, &[&str]); 17] = [
         ("E", &["E", "mean"]),
         ("E_err", &["E", "error"]),
         ("p", &["p", "mean"]),
@@ -137,10 +137,13 @@ fn write_outputs(out: &Path, rows: &[(f64, f64, Value)]) -> Result<Value, String
         ("p_over_rate_err", &["p_over_rate", "error"]),
         ("xi", &["fit", "xi"]),
         ("xi_err", &["fit", "xi_error"]),
+        ("xi_sys", &["fit", "xi_systematic"]),
         ("ell", &["fit", "ell"]),
         ("ell_err", &["fit", "ell_error"]),
+        ("ell_sys", &["fit", "ell_systematic"]),
         ("B_over_A", &["fit", "B_over_A"]),
         ("B_over_A_err", &["fit", "B_over_A_error"]),
+        ("B_over_A_sys", &["fit", "B_over_A_systematic"]),
     ];
     let mut csv = String::from("phi,rate,model");
     for (name, _) in &cols {
@@ -190,9 +193,8 @@ fn write_outputs(out: &Path, rows: &[(f64, f64, Value)]) -> Result<Value, String
                 "xi",
             ),
         ] {
-            let mut x = Vec::new();
-            let mut y = Vec::new();
-            let mut s = Vec::new();
+            // (x, y, error of y, the run's summary), in increasing x.
+            let mut pts: Vec<(f64, f64, f64, &Value)> = Vec::new();
             for (_, rate, v) in &sel {
                 let xv = if against == "rate" {
                     Some(rate.abs())
@@ -200,16 +202,13 @@ fn write_outputs(out: &Path, rows: &[(f64, f64, Value)]) -> Result<Value, String
                     get(v, &["fit", "xi"])
                 };
                 if let (Some(xv), Some(yv)) = (xv, get(v, &val)) {
-                    x.push(xv);
-                    y.push(yv);
-                    s.push(get(v, &err).unwrap_or(f64::NAN));
+                    pts.push((xv, yv, get(v, &err).unwrap_or(f64::NAN), v));
                 }
             }
-            let mut order: Vec<usize> = (0..x.len()).collect();
-            order.sort_by(|&a, &b| x[a].total_cmp(&x[b]));
-            let x: Vec<f64> = order.iter().map(|&k| x[k]).collect();
-            let y: Vec<f64> = order.iter().map(|&k| y[k]).collect();
-            let s: Vec<f64> = order.iter().map(|&k| s[k]).collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let x: Vec<f64> = pts.iter().map(|p| p.0).collect();
+            let y: Vec<f64> = pts.iter().map(|p| p.1).collect();
+            let s: Vec<f64> = pts.iter().map(|p| p.2).collect();
             let sig = if s.iter().all(|e| e.is_finite() && *e > 0.0) {
                 Some(&s[..])
             } else {
@@ -217,7 +216,25 @@ fn write_outputs(out: &Path, rows: &[(f64, f64, Value)]) -> Result<Value, String
             };
             let entry = match fit_power(&x, &y, sig) {
                 Ok(r) => {
-                    json!({"phi": phi, "quantity": name, "against": against, "exponent": r.params.a, "exponent_error": r.stderr.a, "prefactor": r.params.c, "points": x.len(), "chi2_per_dof": r.chi2_per_dof})
+                    // The start's systematic: the same power law through the
+                    // values fitted from the low (then the high) start at
+                    // every rate, since the protocol moves every start together.
+                    let shifted = format!("{name}_shifted");
+                    let exponent_from_side = |side: usize| -> Option<f64> {
+                        let ys: Option<Vec<f64>> = pts
+                            .iter()
+                            .map(|p| p.3["fit"].get(shifted.as_str())?.get(side)?.as_f64())
+                            .collect();
+                        Some(fit_power(&x, &ys?, sig).ok()?.params.a)
+                    };
+                    let systematic = (against == "rate" && val[0] == "fit")
+                        .then(|| {
+                            let lo = exponent_from_side(0)?;
+                            let hi = exponent_from_side(1)?;
+                            Some((lo - r.params.a).abs().max((hi - r.params.a).abs()))
+                        })
+                        .flatten();
+                    json!({"phi": phi, "quantity": name, "against": against, "exponent": r.params.a, "exponent_error": r.stderr.a, "exponent_systematic": systematic, "prefactor": r.params.c, "points": x.len(), "chi2_per_dof": r.chi2_per_dof})
                 }
                 Err(e) => {
                     json!({"phi": phi, "quantity": name, "against": against, "error_message": e.to_string(), "points": x.len()})

@@ -1049,3 +1049,86 @@ fn window_interval_is_independent_of_the_line_interval() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("--window-every must be"));
 }
+
+/// Least-squares slope of ln y against ln x, with weights 1/(sigma/y)^2: a
+/// second implementation of the power-law exponent.
+fn log_slope(x: &[f64], y: &[f64], sigma: &[f64]) -> f64 {
+    let w: Vec<f64> = y.iter().zip(sigma).map(|(y, s)| (y / s).powi(2)).collect();
+    let (u, v): (Vec<f64>, Vec<f64>) = x.iter().zip(y).map(|(x, y)| (x.ln(), y.ln())).unzip();
+    let sw: f64 = w.iter().sum();
+    let ub = w.iter().zip(&u).map(|(w, u)| w * u).sum::<f64>() / sw;
+    let vb = w.iter().zip(&v).map(|(w, v)| w * v).sum::<f64>() / sw;
+    let suv: f64 = (0..x.len()).map(|i| w[i] * (u[i] - ub) * (v[i] - vb)).sum();
+    let suu: f64 = (0..x.len()).map(|i| w[i] * (u[i] - ub).powi(2)).sum();
+    suv / suu
+}
+
+/// The sweep's xi power law carries the start's systematic: the largest
+/// change of the exponent when every rate's xi is taken from the low (or the
+/// high) start, recomputed here from the run summaries.
+#[test]
+fn sweep_power_law_carries_the_start_systematic() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("s");
+    run_ok(&[
+        "sweep",
+        "--out",
+        dir.to_str().unwrap(),
+        "--rates",
+        "1e-2,3e-3,1e-3",
+        "--n",
+        "1024",
+        "--strain",
+        "2",
+        "--transient",
+        "0.5",
+        "--quiet",
+        "--centres",
+        "4",
+    ]);
+    let sweep = json(&dir.join("sweep.json"));
+    let mut x = Vec::new();
+    let mut y = Vec::new();
+    let mut s = Vec::new();
+    let mut sides = [Vec::new(), Vec::new()];
+    for run in sweep["runs"].as_array().unwrap() {
+        let fit = &run["summary"]["fit"];
+        x.push(run["rate"].as_f64().unwrap());
+        y.push(fit["xi"].as_f64().unwrap());
+        s.push(fit["xi_error"].as_f64().unwrap());
+        let sys = fit["xi_systematic"].as_f64().unwrap();
+        let mut widest: f64 = 0.0;
+        for (k, side) in sides.iter_mut().enumerate() {
+            let v = fit["xi_shifted"][k].as_f64().unwrap();
+            widest = widest.max((v - y[y.len() - 1]).abs());
+            side.push(v);
+        }
+        assert!(
+            (widest - sys).abs() <= 1e-12 * sys.max(1.0),
+            "{widest} vs {sys}"
+        );
+    }
+    // increasing rate, as the sweep fits
+    let mut order: Vec<usize> = (0..x.len()).collect();
+    order.sort_by(|&a, &b| x[a].total_cmp(&x[b]));
+    let pick = |v: &[f64]| order.iter().map(|&k| v[k]).collect::<Vec<_>>();
+    let (x, y, s) = (pick(&x), pick(&y), pick(&s));
+    let a = log_slope(&x, &y, &s);
+    let want = sides
+        .iter()
+        .map(|side| (log_slope(&x, &pick(side), &s) - a).abs())
+        .fold(0.0, f64::max);
+    let law = sweep["power_laws"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|l| l["quantity"] == "xi" && l["against"] == "rate")
+        .unwrap();
+    assert!((law["exponent"].as_f64().unwrap() - a).abs() < 1e-9);
+    let got = law["exponent_systematic"].as_f64().unwrap();
+    assert!(
+        (got - want).abs() < 1e-9 * want.max(1e-3),
+        "{got} vs {want}"
+    );
+    assert!(want > 0.0);
+}

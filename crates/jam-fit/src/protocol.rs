@@ -150,9 +150,20 @@ impl Protocol {
     }
 }
 
+/// Whether a shifted fit counts for the systematic: its verdict is `Ok`, or
+/// only [`IllReason::NonQuadraticChi2`]. A start moved out of the range where
+/// the model is determined says that the start is not free there, not how
+/// much the result moves with it.
+pub fn shifted_fit_counts<P>(r: &FitReport<P>) -> bool {
+    r.status
+        .reasons()
+        .iter()
+        .all(|r| matches!(r, IllReason::NonQuadraticChi2 { .. }))
+}
+
 /// The systematic error of a quantity from the start shift: the largest
-/// `|q(shifted) - q(central)|` over the shifted fits that ran; `None` when
-/// none ran or a value is not finite.
+/// `|q(shifted) - q(central)|` over the shifted fits that ran and
+/// [count](shifted_fit_counts); `None` when none does or a value is not finite.
 ///
 /// ```
 /// use jam_fit::{exp2_model, fit_protocol_with, start_systematic, Exp2Params, Protocol};
@@ -173,7 +184,7 @@ pub fn start_systematic<P>(
 ) -> Option<f64> {
     let c = q(&central.params);
     let mut worst: Option<f64> = None;
-    for r in shifted.iter().flatten() {
+    for r in shifted.iter().flatten().filter(|r| shifted_fit_counts(r)) {
         let d = (q(&r.params) - c).abs();
         if !d.is_finite() {
             return None;

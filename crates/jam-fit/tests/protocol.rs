@@ -254,3 +254,34 @@ fn non_quadratic_alone_does_not_reject_exp2() {
         "no case with NonQuadraticChi2 alone: the test saw nothing"
     );
 }
+
+/// A shifted fit that is ill-determined does not count for the systematic.
+#[test]
+fn ill_determined_shifted_fits_do_not_count() {
+    let x = common::grid(L, 300);
+    let two = Exp2Params {
+        a: 1.0,
+        xi: 3.0,
+        b: 0.3,
+        ell: 15.0,
+    };
+    let y2: Vec<f64> = x.iter().map(|&x| exp2_model(x, &two, L)).collect();
+    let central = fit_exp2(&x, &y2, None, L, None).unwrap();
+    let good = fit_exp2(&x, &y2, None, L, Some((4.0, 0.5 * L))).unwrap();
+    assert!(shifted_fit_counts(&good));
+    // exp1 data (no B term): exp2 on them is ill-determined
+    let one = Exp1Params {
+        a: 1.0,
+        xi: 6.0,
+        b_bar: 0.0,
+    };
+    let y1: Vec<f64> = x.iter().map(|&x| exp1_model(x, &one, L)).collect();
+    let ill = fit_exp2(&x, &y1, None, L, None).unwrap();
+    assert!(!shifted_fit_counts(&ill));
+    assert_eq!(
+        start_systematic(&central, &[Some(ill.clone())], |p| p.xi),
+        None
+    );
+    let sys = start_systematic(&central, &[Some(ill), None, Some(good.clone())], |p| p.xi);
+    assert_eq!(sys, Some((good.params.xi - central.params.xi).abs()));
+}
