@@ -7,6 +7,17 @@ use serde_json::{Value, json};
 
 use crate::fitting::{outcome_json, status_json};
 
+/// The box side `L` of the run a table came from: `summary.json` or
+/// `run.json` in the same directory (written since jam records L there).
+fn box_side_beside(path: &Path) -> Option<f64> {
+    let dir = path.parent()?;
+    ["summary.json", "run.json"].iter().find_map(|name| {
+        let text = std::fs::read_to_string(dir.join(name)).ok()?;
+        let v: Value = serde_json::from_str(&text).ok()?;
+        v.get("L")?.as_f64().filter(|l| l.is_finite() && *l > 0.0)
+    })
+}
+
 /// Fit and return the report as JSON.
 pub fn fit_file(
     path: &Path,
@@ -17,11 +28,13 @@ pub fn fit_file(
 ) -> Result<Value, String> {
     // Checked before the file is read, so a wrong option is what the user
     // hears about first. `None`: the power fit, which needs no box side.
-    let l = match (model, l) {
+    let l = match (model, l.or_else(|| box_side_beside(path))) {
         ("power", _) => None,
         ("exp2" | "exp1" | "auto", Some(l)) => Some(l),
         ("exp2" | "exp1" | "auto", None) => {
-            return Err(format!("--model {model} needs the box side --L"));
+            return Err(format!(
+                "--model {model} needs the box side --L (or a summary.json or run.json with L beside the file)"
+            ));
         }
         (other, _) => return Err(unknown_model(other)),
     };

@@ -503,7 +503,7 @@ fn begin(config: RunConfig, opts: &RunOptions, _lock: DirLock) -> Result<Value, 
         frames_bytes: 0,
     };
     let driver = make_driver(&config, particles, bx)?;
-    write_json(&dir.join("run.json"), &run_json(&config, None))?;
+    write_json(&dir.join("run.json"), &run_json(&config, bx.length, None))?;
     execute(config, driver, acc, 0.0, opts)
 }
 
@@ -616,11 +616,14 @@ fn make_driver(
     ShearDriver::new(particles, bx, params, Box::new(field), stepper).map_err(|e| e.to_string())
 }
 
-fn run_json(config: &RunConfig, timing: Option<Value>) -> Value {
+/// `run.json`: the parameters, the box side `L` (what `jam fit` needs to
+/// refit the tables) and, at the end of a session, its timing.
+fn run_json(config: &RunConfig, length: f64, timing: Option<Value>) -> Value {
     json!({
         "program": "jam",
         "version": env!("CARGO_PKG_VERSION"),
         "config": config,
+        "L": length,
         "threads": rayon::current_num_threads(),
         "timing": timing,
     })
@@ -800,7 +803,10 @@ fn execute(
         "particle_steps_per_s": n * steps_done as f64 / secs.max(1e-9),
         "neighbour_rebuilds_this_session": driver.rebuilds(),
     });
-    write_json(&dir.join("run.json"), &run_json(&config, Some(timing)))?;
+    write_json(
+        &dir.join("run.json"),
+        &run_json(&config, driver.length, Some(timing)),
+    )?;
     if interrupted {
         return Err(format!(
             "stopped at step {} of {} (strain {:.6}); checkpoint written: continue with `jam run --resume {}`",
@@ -884,6 +890,7 @@ fn finish(dir: &Path, config: &RunConfig, length: f64, acc: &Accumulated) -> Res
     };
     let summary = json!({
         "n": config.n,
+        "L": length,
         "phi": config.phi,
         "rate": config.rate,
         "samples": acc.samples.len(),

@@ -1132,3 +1132,42 @@ fn sweep_power_law_carries_the_start_systematic() {
     );
     assert!(want > 0.0);
 }
+
+/// summary.json and run.json carry the box side L, equal to the Lattice of
+/// checkpoint.xyz, and `jam fit` takes it from there when --L is not given.
+#[test]
+fn box_side_is_recorded_and_used_by_fit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    small_run(&dir, &[]);
+    let xyz = std::fs::read_to_string(dir.join("checkpoint.xyz")).unwrap();
+    let lattice = xyz
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split("Lattice=\"")
+        .nth(1)
+        .unwrap();
+    let l: f64 = lattice.split_whitespace().next().unwrap().parse().unwrap();
+    assert_eq!(json(&dir.join("summary.json"))["L"].as_f64().unwrap(), l);
+    assert_eq!(json(&dir.join("run.json"))["L"].as_f64().unwrap(), l);
+    let corr = dir.join("corr.csv");
+    let with = run_ok(&[
+        "fit",
+        corr.to_str().unwrap(),
+        "--json",
+        "--L",
+        &l.to_string(),
+    ]);
+    let without = run_ok(&["fit", corr.to_str().unwrap(), "--json"]);
+    assert_eq!(with.stdout, without.stdout);
+    // A table with nothing beside it still needs --L.
+    let lone = tmp.path().join("lone.csv");
+    std::fs::copy(&corr, &lone).unwrap();
+    let out = jam()
+        .args(["fit", lone.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("needs the box side --L"));
+}
