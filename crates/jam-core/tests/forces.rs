@@ -405,3 +405,79 @@ fn a_lying_displacement_bound_is_caught_by_the_evaluation() {
     assert_eq!(list.rebuilds(), 2);
     assert!(max_diff(&forces(&mut list, &p), &brute(&p, &bx).0) < 1e-12);
 }
+
+/// The rebuild criterion `2 a (1 + g) + g d_max <= skin`, at its edges: a
+/// pair just outside the list at the build (distance 1.7030 > d + skin =
+/// 1.7), brought into contact (a) by the affine flow alone, which needs the
+/// strain term `g d_max` (it touches from g = 0.3914, where `g / d_max` would
+/// still call the list valid), and (b) by both particles moving 0.16 toward
+/// each other at zero strain (approach 0.32 > skin, where `a <= skin` would
+/// call the list valid). At every step the list's forces equal brute force.
+#[test]
+fn an_unlisted_pair_brought_into_contact_forces_a_rebuild() {
+    let (l, skin, d) = (10.0, 0.3, 1.4);
+    let a0 = DVec2::new(5.0, 4.0);
+    let b0 = a0 + DVec2::new(-1.2965, 1.1);
+    assert!((b0 - a0).length() > d + skin);
+    let reference = [a0, b0];
+    let check = |list: &mut VerletList<Harmonic>, p: &mut Particles, bx: &LeesEdwardsBox| {
+        list.prepare(
+            p,
+            bx,
+            StepHint {
+                strain_ahead: bx.strain,
+                ..StepHint::default()
+            },
+        )
+        .unwrap();
+        let mut f = vec![DVec2::ZERO; p.len()];
+        let pos = p.pos.clone();
+        let s = list.compute(p, &pos, bx, Request::ALL, &mut f).unwrap();
+        let (want, ws) = brute(p, bx);
+        assert!(
+            max_diff(&f, &want) < 1e-12,
+            "strain {}: {f:?} vs {want:?}",
+            bx.strain
+        );
+        assert_eq!(s.contacts, ws.contacts);
+        ws.contacts
+    };
+    // (a) affine flow only, about the centre line as the list measures it:
+    // x -> x + g (y - L/2), so the nonaffine displacement stays 0.
+    let mut p = two(reference, [d, d]);
+    let mut list = VerletList::new(Harmonic::default(), skin).unwrap();
+    check(&mut list, &mut p, &LeesEdwardsBox::new(l, 0.0));
+    assert_eq!(
+        list.listed_pairs(),
+        0,
+        "the pair must start outside the list"
+    );
+    let mut touched = false;
+    for k in 1..=60 {
+        let g = f64::from(k) * 0.01;
+        for i in 0..2 {
+            let r = reference[p.id[i] as usize];
+            p.pos[i] = DVec2::new(r.x + g * (r.y - 0.5 * l), r.y);
+        }
+        touched |= check(&mut list, &mut p, &LeesEdwardsBox::new(l, g)) == 1;
+        if (0.40..0.42).contains(&g) {
+            assert!(touched, "the pair touches at g = {g}");
+        }
+    }
+    assert!(list.rebuilds() >= 2);
+    // (b) nonaffine approach of both particles at zero strain.
+    let mut p = two(reference, [d, d]);
+    let mut list = VerletList::new(Harmonic::default(), skin).unwrap();
+    let bx = LeesEdwardsBox::new(l, 0.0);
+    check(&mut list, &mut p, &bx);
+    let towards = (b0 - a0).normalize();
+    for k in 1..=16 {
+        let a = f64::from(k) * 0.01;
+        for i in 0..2 {
+            let sign = if p.id[i] == 0 { 1.0 } else { -1.0 };
+            p.pos[i] = reference[p.id[i] as usize] + sign * a * towards;
+        }
+        let contacts = check(&mut list, &mut p, &bx);
+        assert_eq!(contacts, u64::from(a >= 0.16), "a = {a}");
+    }
+}
