@@ -19,9 +19,28 @@ os.makedirs(dest, exist_ok=True)
 for f in ["run.json", "summary.json", "corr.csv", "windows.csv"]:
     shutil.copy(os.path.join(src, f), os.path.join(dest, f))
 ck = json.load(open(os.path.join(src, "checkpoint.json")))
+def rounded(v):
+    """Ten significant digits: the jackknife takes differences of sums of
+    10 blocks, so this keeps ~9 digits of every leave-one-out estimate."""
+    if isinstance(v, float):
+        return float(f"{v:.10g}")
+    if isinstance(v, list):
+        return [rounded(x) for x in v]
+    if isinstance(v, dict):
+        return {k: rounded(x) for k, x in v.items()}
+    return v
+
+
+def half(b):
+    """The line sums for separations x = k h <= L/2 only (k <= n/2)."""
+    n = b["grid"][0]
+    return {"frames": b["frames"], "grid": b["grid"],
+            "s_yy": b["s_yy"][: n // 2 + 1], "pairs": b["pairs"][: n // 2 + 1]}
+
+
 blocks = {
     "windows": [{k: b[k] for k in ["frames", "sum_rot", "sum_div", "windows", "params"]}
                 for b in ck["window_blocks"]],
-    "line": [{k: b[k] for k in ["frames", "grid", "s_yy", "pairs"]} for b in ck["line_blocks"]],
+    "line": [half(b) for b in ck["line_blocks"]],
 }
-json.dump(blocks, open(os.path.join(dest, "blocks.json"), "w"), separators=(",", ":"))
+json.dump(rounded(blocks), open(os.path.join(dest, "blocks.json"), "w"), separators=(",", ":"))

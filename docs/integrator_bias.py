@@ -38,18 +38,18 @@ def window_measures(sum_rot, sum_div, windows, dr, length):
     return first_peak(w, "c_rot", smooth=1), first_peak(w, "c_div"), sum(far) / len(far)
 
 
-def x_min_gy(s_yy, pairs, length):
-    """x of the smallest g_y = C_yy(k)/C_yy(0), C_yy(k) = s_yy[k]/pairs[k], 0 < x < L/2."""
-    n = len(s_yy)
+def x_min_gy(s_yy, pairs, length, n):
+    """x of the smallest g_y = C_yy(k)/C_yy(0), C_yy(k) = s_yy[k]/pairs[k],
+    0 < x < L/2, on the grid of n boxes per side."""
     h = length / n
     c0 = s_yy[0] / pairs[0]
-    pts = [(k * h, s_yy[k] / pairs[k] / c0) for k in range(1, n) if pairs[k] > 0 and k * h < length / 2]
+    pts = [(k * h, s_yy[k] / pairs[k] / c0) for k in range(1, len(s_yy)) if pairs[k] > 0 and k * h < length / 2]
     return min(pts, key=lambda p: p[1])[0]
 
 
 def jackknife(blocks, f):
     """Jackknife error of f(sums) over leave-one-block-out sums."""
-    keys = [k for k in blocks[0] if isinstance(blocks[0][k], list) and k != "grid"]
+    keys = [k for k in blocks[0] if isinstance(blocks[0][k], list) and k not in ("grid",)]
     total = {k: [sum(b[k][i] for b in blocks) for i in range(len(blocks[0][k]))] for k in keys}
     est = []
     for b in blocks:
@@ -72,7 +72,8 @@ def block_errors(d):
     b = json.load(open(path))
     wp = b["windows"][0]["params"]
     length = wp["length"]
-    (xe,) = jackknife(b["line"], lambda t: (x_min_gy(t["s_yy"], t["pairs"], length),))
+    n = b["line"][0]["grid"][0]
+    (xe,) = jackknife(b["line"], lambda t: (x_min_gy(t["s_yy"], t["pairs"], length, n),))
     we = jackknife(b["windows"], lambda t: window_measures(
         t["sum_rot"], t["sum_div"], t["windows"], wp["dr"], length))
     return [xe] + we
