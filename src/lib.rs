@@ -19,3 +19,4 @@ pub use jam_corr as corr;
 pub use jam_fit as fit;
 pub use jam_integrate as integrate;
 pub use jam_observables as observables;
+pub use jam_run as run;

@@ -12,7 +12,7 @@ use jam_corr::{
 use jam_observables::{STATICS_REQUEST, Statics};
 use serde_json::{Value, json};
 
-use crate::files::write_atomic;
+use jam_run::files::write_atomic;
 
 /// Options of `jam analyze`.
 pub struct AnalyzeArgs {

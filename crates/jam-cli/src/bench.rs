@@ -186,7 +186,7 @@ pub fn run_bench(args: &BenchArgs) -> Result<serde_json::Value, String> {
         if let Some(path) = &args.save {
             let mut frame = jam_core::XyzFrame::new(particles.clone(), bx.length, bx.strain);
             frame.shear_rate = args.rate;
-            crate::files::write_atomic(path, |mut w| {
+            jam_run::files::write_atomic(path, |mut w| {
                 jam_core::write_frame(&mut w, &frame).map_err(std::io::Error::other)
             })?;
         }

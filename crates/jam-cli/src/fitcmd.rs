@@ -5,7 +5,7 @@ use std::path::Path;
 use jam_fit::{Protocol, fit_exp1, fit_exp2, fit_power, fit_protocol_with};
 use serde_json::{Value, json};
 
-use crate::fitting::{outcome_json, status_json};
+use jam_run::fitting::{outcome_json, status_json};
 
 /// The box side `L` of the run a table came from: `summary.json` or
 /// `run.json` in the same directory (written since jam records L there).

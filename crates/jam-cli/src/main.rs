@@ -5,12 +5,9 @@
 
 mod analyze;
 mod bench;
-mod files;
 mod fitcmd;
-mod fitting;
-mod plots;
-mod run;
-mod sweep;
+
+use jam_run::{RunConfig, run, sweep};
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -46,52 +43,52 @@ enum Command {
 #[derive(Args, Clone)]
 struct Physics {
     /// Number of particles.
-    #[arg(long, default_value_t = 4096)]
+    #[arg(long, default_value_t = RunConfig::default().n)]
     n: usize,
     /// Big-to-small diameter ratio.
-    #[arg(long, default_value_t = 1.4)]
+    #[arg(long, default_value_t = RunConfig::default().ratio)]
     ratio: f64,
     /// Time step (units of t0).
-    #[arg(long, default_value_t = 0.2)]
+    #[arg(long, default_value_t = RunConfig::default().dt)]
     dt: f64,
     /// Integrator: euler or heun.
-    #[arg(long, default_value = "heun")]
+    #[arg(long, default_value_t = RunConfig::default().integrator)]
     integrator: String,
     /// Seed of the random start.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = RunConfig::default().seed)]
     seed: u64,
     /// Transient before sampling (strain units; time units at zero rate).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = RunConfig::default().transient)]
     transient: f64,
     /// Total strain of the run, transient included.
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = RunConfig::default().strain)]
     strain: f64,
     /// Strain between samples of the statics.
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = RunConfig::default().sample_every)]
     sample_every: f64,
     /// Strain between line-correlation frames (g_x, g_y, g). The default
     /// is below the measured decorrelation strain of g(x) at every rate
     /// measured (docs/analysis.md, "Correlation frames: how often").
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = RunConfig::default().corr_every)]
     corr_every: f64,
     /// Strain between window frames (C_rot, C_div); each costs ~85 Heun
     /// steps at N = 4096, so the default keeps that to ~17 % at 1e-3.
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = run::DEFAULT_WINDOW_EVERY)]
     window_every: f64,
     /// Strain between frames written to frames.xyz (0: none).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = RunConfig::default().frames_every)]
     frames_every: f64,
     /// Strain between checkpoints.
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = RunConfig::default().checkpoint_every)]
     checkpoint_every: f64,
     /// Largest box side of the correlation grid.
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = RunConfig::default().grid_h)]
     grid_h: f64,
     /// Window centres per side (m x m windows).
-    #[arg(long, default_value_t = 16)]
+    #[arg(long, default_value_t = RunConfig::default().centres)]
     centres: usize,
     /// Neighbour-list skin.
-    #[arg(long, default_value_t = 0.3)]
+    #[arg(long, default_value_t = RunConfig::default().skin)]
     skin: f64,
     /// Start from the last frame of this extended-XYZ file.
     #[arg(long)]
@@ -109,10 +106,10 @@ struct RunArgs {
     #[command(flatten)]
     physics: Physics,
     /// Packing fraction.
-    #[arg(long, default_value_t = 0.8433)]
+    #[arg(long, default_value_t = RunConfig::default().phi)]
     phi: f64,
     /// Shear rate gammadot.
-    #[arg(long, default_value_t = 1e-3, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = RunConfig::default().rate, allow_hyphen_values = true)]
     rate: f64,
     /// Output directory (default: `runs/run-<unix time>`).
     #[arg(long)]
@@ -133,7 +130,12 @@ struct SweepArgs {
     #[arg(long, value_delimiter = ',', default_value = "0.8433")]
     phis: Vec<f64>,
     /// Shear rates, comma separated (run from the largest to the smallest).
-    #[arg(long, value_delimiter = ',', required = true)]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        required = true,
+        allow_hyphen_values = true
+    )]
     rates: Vec<f64>,
     /// Output directory of the sweep.
     #[arg(long, default_value = "sweep")]
@@ -205,8 +207,8 @@ struct BenchCli {
     /// Untimed steps before the timed ones (the LAMMPS peer script's default).
     #[arg(long, default_value_t = bench::DEFAULT_WARM_UP)]
     warm_up: u64,
-    /// Shear rate.
-    #[arg(long, default_value_t = 1e-4)]
+    /// Shear rate (negative: shear the other way).
+    #[arg(long, default_value_t = 1e-4, allow_hyphen_values = true)]
     rate: f64,
     /// Neighbour-list skin.
     #[arg(long, default_value_t = 0.3)]
@@ -299,6 +301,7 @@ fn main() -> ExitCode {
                 } else {
                     run::start(cfg, &opts)
                 }
+                .map_err(|e| e.to_string())
             })
             .map(|s| format!("{}\nresults in {}", pretty(&s), out.display()))
         }
@@ -306,6 +309,7 @@ fn main() -> ExitCode {
             let cfg = config(&a.physics, a.phis[0], a.rates[0]);
             with_threads(a.physics.threads, || {
                 sweep::sweep(&cfg, &a.phis, &a.rates, &a.out, a.physics.quiet)
+                    .map_err(|e| e.to_string())
             })
             .map(|s| format!("{}\nresults in {}", pretty(&s), a.out.display()))
         }

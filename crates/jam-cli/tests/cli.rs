@@ -1171,3 +1171,46 @@ fn box_side_is_recorded_and_used_by_fit() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("needs the box side --L"));
 }
+
+/// Negative rates are values (`--rates -1e-2` shears the other way), and a
+/// skin that would make the neighbour search cover the box is refused in
+/// one line before any step.
+#[test]
+fn negative_rates_and_an_oversized_skin() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("neg");
+    run_ok(&[
+        "sweep",
+        "--rates",
+        "-1e-2",
+        "--n",
+        "64",
+        "--strain",
+        "0.2",
+        "--transient",
+        "0.1",
+        "--quiet",
+        "--centres",
+        "2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let s = json(
+        &dir.join("phi-0.8433")
+            .join("rate--1e-2")
+            .join("summary.json"),
+    );
+    assert_eq!(s["rate"].as_f64().unwrap(), -1e-2);
+    // sheared the other way: sigma = -P_xy is negative
+    assert!(s["sigma"]["mean"].as_f64().unwrap() < 0.0);
+    let out = jam()
+        .args(["run", "--n", "256", "--skin", "1e9", "--quiet"])
+        .args(["--out", tmp.path().join("skin").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--skin 1000000000 is beyond L/4"), "{err}");
+    assert_eq!(err.lines().count(), 1);
+    assert!(!tmp.path().join("skin").join("timeseries.csv").exists());
+}

@@ -364,7 +364,7 @@ pub(crate) fn check_lengths(
     Ok(())
 }
 
-/// The O(N^2) reference: every pair, separated by the SPEC's minimum image.
+/// The O(N^2) reference: every pair, separated by the minimum image of docs/model.md.
 ///
 /// Correct for any box with `L >= 2 d_max` (then only the minimum image can
 /// be in contact); used by the tests to check the fast paths.

@@ -1,4 +1,4 @@
-//! The square Lees–Edwards box (SPEC §1).
+//! The square Lees–Edwards box (docs/model.md, "Particles and box").
 //!
 //! The box is `[0, L)^2`. Its image one box up is displaced by the offset
 //! `delta = L (gamma - floor(gamma))` in x, so the lattice of images is spanned
@@ -114,7 +114,7 @@ impl LeesEdwardsBox {
         (DVec2::new(x, y), (nx as i64, ny as i64))
     }
 
-    /// Minimum image of a separation `d = r_i - r_j` exactly as SPEC §1 states:
+    /// Minimum image of a separation `d = r_i - r_j` exactly as docs/model.md ("Lees–Edwards") states:
     /// `ny = round(dy/L)`, `dx -= ny delta`, `dy -= ny L`, then
     /// `dx -= L round(dx/L)`.
     #[inline]

@@ -1,6 +1,6 @@
 //! # jam-core
 //!
-//! The model of `SPEC.md` §1: bidisperse soft disks in a square Lees–Edwards
+//! The model of docs/model.md: bidisperse soft disks in a square Lees–Edwards
 //! box, the pair-law trait and the harmonic contact, force evaluation (a
 //! brute-force reference, a simple cell-grid path and the fast Verlet list),
 //! and extended-XYZ frames.

@@ -780,7 +780,7 @@ fn coincident_sum<P: PairLaw>(
     acc
 }
 
-/// Force on `i` from `j` at coincident centres (SPEC: the particle with the
+/// Force on `i` from `j` at coincident centres (docs/model.md, "Contact law": the particle with the
 /// smaller id is pushed along `+x`, with magnitude `F(0)`).
 #[cold]
 fn coincident_force<P: PairLaw>(cx: &Ctx<'_, P>, i: usize, j: usize, d_ij: f64) -> DVec2 {

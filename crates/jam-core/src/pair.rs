@@ -15,7 +15,7 @@ pub trait PairLaw: Send + Sync {
     fn energy(&self, r: f64, d_ij: f64) -> f64;
 }
 
-/// One-sided harmonic contact (SPEC §1):
+/// One-sided harmonic contact (docs/model.md, "Particles and box"):
 /// `V(r) = (k_e/2) (1 - r/d_ij)^2`, `F(r) = (k_e/d_ij) (1 - r/d_ij)` for
 /// `r < d_ij`, zero beyond.
 ///

@@ -1,4 +1,4 @@
-//! Particles and the bidisperse random packing of SPEC §1.
+//! Particles and the bidisperse random packing of docs/model.md ("Particles and box").
 
 use glam::DVec2;
 use rand::{Rng, SeedableRng};
@@ -148,7 +148,7 @@ impl Particles {
     }
 }
 
-/// Recipe for the random bidisperse packing of SPEC §1: `ceil(N/2)` small disks
+/// Recipe for the random bidisperse packing of docs/model.md ("Particles and box"): `ceil(N/2)` small disks
 /// of diameter 1 and `floor(N/2)` big ones of diameter `ratio`, uniformly
 /// random positions from `Xoshiro256PlusPlus` seeded with `seed`, in a square
 /// box whose side gives packing fraction `phi`.

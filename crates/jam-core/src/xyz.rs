@@ -1,4 +1,4 @@
-//! Extended-XYZ frames exactly as SPEC §7.
+//! Extended-XYZ frames exactly as docs/model.md ("Extended XYZ").
 //!
 //! Writing uses Rust's shortest round-trip float formatting, so reading a
 //! frame back gives the same bits. Reading parses `Properties` generally:

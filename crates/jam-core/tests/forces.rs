@@ -324,7 +324,7 @@ fn builder_is_reproducible() {
         167
     );
     assert!((a.packing_fraction(bx.length) - 0.8433).abs() < 1e-12);
-    // SPEC: N = 262144 at phi = 0.8433 gives L ~ 601.1.
+    // N = 262144 at phi = 0.8433 gives L ~ 601.1.
     let l = jam_core::Bidisperse::new(262_144, 0.8433).box_length();
     assert!((l - 601.1).abs() < 0.05, "{l}");
 }

@@ -1,4 +1,4 @@
-//! The `n x n` grid of SPEC §4 and the binning of particle centres onto it.
+//! The `n x n` grid of docs/analysis.md ("Line correlations") and the binning of particle centres onto it.
 
 use glam::DVec2;
 use jam_core::LeesEdwardsBox;

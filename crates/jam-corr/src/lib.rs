@@ -1,7 +1,7 @@
 //! # jam-corr
 //!
 //! Spatial correlations of the nonaffine velocities `dv` of a sheared
-//! configuration (SPEC §4–5):
+//! configuration (docs/analysis.md, "Line correlations" and "Window correlations"):
 //!
 //! - **line correlations** along x̂ on an `n x n` grid with at most one
 //!   particle centre per box ([`LineCorrelator`], [`LineAccumulator`],

@@ -1,4 +1,4 @@
-//! Grid-binned line correlations along x̂ (SPEC §4), by FFTs over the rows.
+//! Grid-binned line correlations along x̂ (docs/analysis.md, "Line correlations"), by FFTs over the rows.
 
 use std::io::Write;
 use std::sync::Arc;
@@ -15,7 +15,7 @@ use crate::jackknife::leave_one_out;
 
 /// Pooled sums behind the line correlations of one or many frames on one grid.
 ///
-/// Holds, for `k = 0..n`, `S_xx(k)`, `S_yy(k)`, `S_xy(k)` (SPEC §4, summed over
+/// Holds, for `k = 0..n`, `S_xx(k)`, `S_yy(k)`, `S_xy(k)` (docs/analysis.md, "Line correlations"; summed over
 /// rows and frames; `S_yx(k) = S_xy(n - k)`), the pair counts `M(k)`, the
 /// number of occupied boxes and `sum |dv|^2` over them, and the frame count.
 /// Ratios are formed only by [`result`](Self::result), so pooling is a ratio
@@ -175,7 +175,7 @@ impl LineAccumulator {
         leave_one_out(blocks, |a, b| a.merge(b))
     }
 
-    /// Form the correlations (SPEC §4) from the pooled sums.
+    /// Form the correlations (docs/analysis.md, "Line correlations") from the pooled sums.
     ///
     /// Errors with [`CorrError::NoData`] when no frame or no occupied box was
     /// pooled, or when every `dv` is zero (`<|dv|^2> = 0` normalises nothing).

@@ -1,4 +1,4 @@
-//! Window correlations `C_rot(r)` and `C_div(r)` (SPEC §5).
+//! Window correlations `C_rot(r)` and `C_div(r)` (docs/analysis.md, "Window correlations").
 
 use std::io::Write;
 

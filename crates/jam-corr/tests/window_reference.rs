@@ -9,7 +9,7 @@ use jam_core::LeesEdwardsBox;
 use jam_corr::{Centres, WindowSpec, window_correlations};
 use rand::Rng;
 
-/// (C_rot, C_div, windows) per annulus by the SPEC §5 definitions, directly.
+/// (C_rot, C_div, windows) per annulus by the definitions of docs/analysis.md ("Window correlations"), directly.
 fn reference(
     pos: &[DVec2],
     dv: &[DVec2],

@@ -1,5 +1,5 @@
 //! Exponential and power-law fits with honest errors, for correlation
-//! lengths and critical exponents of sheared jamming (SPEC §6).
+//! lengths and critical exponents of sheared jamming (docs/analysis.md, "Fit models").
 //!
 //! * [`fit_exp2`]: `g(x) = f(x) + f(L-x)`, `f = a e^{-x/xi} - b e^{-x/ell}`;
 //! * [`fit_exp1`]: `g(x) = a [e^{-x/xi} + e^{-(L-x)/xi}] - b_bar`;

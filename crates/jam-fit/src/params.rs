@@ -19,7 +19,7 @@ pub trait FitParams: Copy + Debug + PartialEq {
     fn from_fn(f: impl FnMut(usize) -> f64) -> Self;
 }
 
-/// Parameters of the two-exponential model **exp2** (SPEC §6, paper Eqs. 12–13):
+/// Parameters of the two-exponential model **exp2** (docs/analysis.md, "Fit models"; paper Eqs. 12–13):
 ///
 /// `g(x) = f(x) + f(L - x)`, `f(x) = a exp(-x/xi) - b exp(-x/ell)`.
 ///
@@ -40,7 +40,7 @@ pub struct Exp2Params {
     pub ell: f64,
 }
 
-/// Parameters of the one-exponential model **exp1** (SPEC §6, paper Eq. 14):
+/// Parameters of the one-exponential model **exp1** (docs/analysis.md, "Fit models"; paper Eq. 14):
 ///
 /// `g(x) = a [exp(-x/xi) + exp(-(L-x)/xi)] - b_bar`.
 #[derive(Debug, Clone, Copy, PartialEq)]

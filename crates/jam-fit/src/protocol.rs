@@ -5,7 +5,7 @@ use crate::params::{Exp1Params, Exp2Params};
 use crate::report::{FitReport, IllReason};
 use crate::symexp::{DEFAULT_X_MIN, fit_exp1, fit_exp2};
 
-/// exp1 is fitted on `x <= EXP1_CUTOFF_OF_MINIMUM * x_min` (SPEC §6).
+/// exp1 is fitted on `x <= EXP1_CUTOFF_OF_MINIMUM * x_min` (docs/analysis.md, "Fit models").
 pub const EXP1_CUTOFF_OF_MINIMUM: f64 = 0.8;
 /// Without an interior minimum, exp1 is fitted on `x <= EXP1_CUTOFF_OF_L * L`.
 pub const EXP1_CUTOFF_OF_L: f64 = 0.25;
@@ -241,7 +241,7 @@ fn interior_minimum(
     (kmin + 1 < i1 && depth > MINIMUM_SIGNIFICANCE * err).then(|| x[kmin])
 }
 
-/// The paper's protocol (SPEC §6): fit exp2 on `[2, L/2]`; if it is
+/// The paper's protocol (docs/analysis.md, "Fit models"): fit exp2 on `[2, L/2]`; if it is
 /// ill-determined, fit exp1 on `[2, 0.8 x_min]`, `x_min` the location of the
 /// minimum of `g`, or on `[2, L/4]` when `g` has no interior minimum.
 ///

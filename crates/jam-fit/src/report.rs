@@ -3,14 +3,14 @@
 use crate::error::FitError;
 use crate::params::{Exp1Params, Exp2Params, FitParams, PowerParams};
 
-/// exp2 is ill-determined when `ell > ELL_MAX_OVER_L * L` (SPEC §6).
+/// exp2 is ill-determined when `ell > ELL_MAX_OVER_L * L` (docs/analysis.md, "Fit models").
 pub const ELL_MAX_OVER_L: f64 = 0.4;
-/// exp2 is ill-determined when `b / a < MIN_B_OVER_A` (SPEC §6); this includes `b <= 0`.
+/// exp2 is ill-determined when `b / a < MIN_B_OVER_A` (docs/analysis.md, "Fit models"); this includes `b <= 0`.
 pub const MIN_B_OVER_A: f64 = 0.01;
-/// exp2 is ill-determined when `xi / ell > MAX_XI_OVER_ELL` (SPEC §6).
+/// exp2 is ill-determined when `xi / ell > MAX_XI_OVER_ELL` (docs/analysis.md, "Fit models").
 pub const MAX_XI_OVER_ELL: f64 = 0.8;
 /// A decay length whose relative standard error exceeds this is ill-determined
-/// (SPEC §6 for `ell` in exp2; also applied to `xi` in exp1).
+/// (docs/analysis.md, "Fit models", for `ell` in exp2; also applied to `xi` in exp1).
 pub const MAX_RELATIVE_ERROR: f64 = 0.5;
 /// Reciprocal condition number of the column-normalised weighted Jacobian
 /// below which it is treated as singular.

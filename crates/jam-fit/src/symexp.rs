@@ -15,7 +15,7 @@ use varpro::problem::SeparableProblemBuilder;
 use varpro::solvers::levmar::LevMarSolver;
 
 /// Default lower end of the fit range for `g(x)`: past the first neighbour
-/// shell (SPEC §6). The default upper end is `L/2`.
+/// shell (docs/analysis.md, "Fit models"). The default upper end is `L/2`.
 pub const DEFAULT_X_MIN: f64 = 2.0;
 
 /// Step (in standard errors) of the check that chi^2 is quadratic.
@@ -866,7 +866,7 @@ fn prepare<'a>(
 }
 
 /// Fit **exp2**, `g(x) = f(x) + f(L-x)`, `f(x) = a e^{-x/xi} - b e^{-x/ell}`
-/// (SPEC §6), to the points with `range.0 <= x <= range.1`.
+/// (docs/analysis.md, "Fit models"), to the points with `range.0 <= x <= range.1`.
 ///
 /// * `x`: strictly increasing distances (units of length); `y`: `g(x)`.
 /// * `sigma`: standard deviations of `y` (then the covariance is used as it
@@ -876,7 +876,7 @@ fn prepare<'a>(
 /// No starting guess is needed: the decay lengths are scanned on a log grid
 /// with `a, b` solved linearly, then refined by variable projection. The
 /// errors are inflated when the residuals are autocorrelated. The verdict in
-/// [`FitReport::status`] applies the SPEC §6 criteria (`ell > 0.4 L`,
+/// [`FitReport::status`] applies the criteria of docs/analysis.md ("Fit models") (`ell > 0.4 L`,
 /// `b/a < 0.01`, `xi/ell > 0.8`, relative error of `ell` above 50 %, singular
 /// Jacobian) plus negative amplitudes and non-convergence.
 ///
@@ -914,7 +914,7 @@ pub fn fit_exp2(
     ))
 }
 
-/// Fit **exp1**, `g(x) = a [e^{-x/xi} + e^{-(L-x)/xi}] - b_bar` (SPEC §6), to
+/// Fit **exp1**, `g(x) = a [e^{-x/xi} + e^{-(L-x)/xi}] - b_bar` (docs/analysis.md, "Fit models"), to
 /// the points with `range.0 <= x <= range.1` (default `(2, L/2)`).
 ///
 /// Arguments, errors and error treatment as [`fit_exp2`] (at least 4 points).

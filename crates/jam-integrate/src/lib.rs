@@ -1,6 +1,6 @@
 //! # jam-integrate
 //!
-//! Time integration of the overdamped, sheared dynamics of SPEC §2:
+//! Time integration of the overdamped, sheared dynamics of docs/model.md ("Integrators"):
 //! the [`Stepper`] trait with [`Euler`] and [`Heun`], and the
 //! [`ShearDriver`] that owns a configuration, keeps the strain as exact
 //! bookkeeping of the step count, detects instability and calls

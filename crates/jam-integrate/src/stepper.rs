@@ -1,4 +1,4 @@
-//! Steppers for the overdamped equation of motion (SPEC §2):
+//! Steppers for the overdamped equation of motion (docs/model.md, "Integrators"):
 //! `dr_i/dt = u(y_i) + F_i / k_d`, `u(y) = gammadot (y - L/2) x̂`.
 
 use glam::DVec2;

@@ -1,6 +1,6 @@
 //! # jam-observables
 //!
-//! The observables of SPEC §3 from one force evaluation — pressure tensor,
+//! The observables of docs/model.md ("Observables") from one force evaluation — pressure tensor,
 //! pressure, shear stress, energy per particle, contact number, rattlers and
 //! the rattler-free contact number — an observer that samples them in a
 //! steady state, and time averages with honest error bars by blocking.

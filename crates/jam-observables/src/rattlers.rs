@@ -1,4 +1,4 @@
-//! Rattler removal and the non-rattler contact number `z_nr` (SPEC §3).
+//! Rattler removal and the non-rattler contact number `z_nr` (docs/model.md, "Observables").
 //!
 //! A rattler is a particle that carries no load in the rigid network. In 2D a
 //! frictionless disk needs at least 3 contacts to be held in place, so
@@ -49,7 +49,7 @@ pub struct RattlerAnalysis {
 }
 
 /// Finds the rattlers of a contact network of `n` particles and the
-/// contact numbers `z` and `z_nr` (SPEC §3).
+/// contact numbers `z` and `z_nr` (docs/model.md, "Observables").
 ///
 /// `contacts` lists each contacting pair once, as particle indices
 /// `[i, j]` in either order. Every entry counts as one contact: if the same

@@ -1,4 +1,4 @@
-//! Static observables of one configuration from one force evaluation (SPEC §3).
+//! Static observables of one configuration from one force evaluation (docs/model.md, "Observables").
 
 use jam_core::{PairSums, Request};
 

@@ -1,6 +1,6 @@
 //! Transport coefficients and ratios with propagated errors.
 //!
-//! The steady-state viscosities of SPEC §3 are `eta_p = p / gammadot` and
+//! The steady-state viscosities of docs/model.md ("Observables") are `eta_p = p / gammadot` and
 //! `eta = sigma / gammadot`, with `p` and `sigma` time averages carrying a
 //! blocking error bar ([`crate::blocking::block_average`]) and the shear rate
 //! imposed exactly.

@@ -24,6 +24,7 @@ use jam_observables::{STATICS_REQUEST, Statics, block_average, transport_coeffic
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
+use crate::RunError;
 use crate::files::{DirLock, read_json, write_atomic, write_json};
 use crate::{fitting, plots};
 
@@ -70,6 +71,39 @@ pub struct RunConfig {
     pub skin: f64,
     /// Starting configuration (extended XYZ, last frame), if any.
     pub from: Option<String>,
+}
+
+/// Default strain between window frames: a window frame costs ~85 Heun
+/// steps at N = 4096, 17 % of a run at 1e-3 at this interval (docs/analysis.md,
+/// "Correlation frames: how often").
+pub const DEFAULT_WINDOW_EVERY: f64 = 0.1;
+
+impl Default for RunConfig {
+    /// The main job's run: N = 4096 at phi_J = 0.8433 and gammadot = 1e-3,
+    /// Heun at dt = 0.2, 1 strain unit of transient, sampling to strain 10,
+    /// intervals as docs/analysis.md ("Correlation frames: how often").
+    fn default() -> Self {
+        Self {
+            n: 4096,
+            phi: 0.8433,
+            ratio: 1.4,
+            rate: 1e-3,
+            dt: 0.2,
+            integrator: "heun".into(),
+            seed: 1,
+            transient: 1.0,
+            strain: 10.0,
+            sample_every: 0.01,
+            corr_every: 0.01,
+            window_every: Some(DEFAULT_WINDOW_EVERY),
+            frames_every: 0.0,
+            checkpoint_every: 0.5,
+            grid_h: 0.5,
+            centres: 16,
+            skin: 0.3,
+            from: None,
+        }
+    }
 }
 
 impl RunConfig {
@@ -471,15 +505,19 @@ impl Observer for Due<'_> {
 }
 
 /// Start a new run in `opts.out` (which must not hold another run).
-pub fn start(config: RunConfig, opts: &RunOptions) -> Result<Value, String> {
+///
+/// # Errors
+/// [`RunError::Stopped`] when stopped by a signal or `stop_after` (a
+/// checkpoint is written), else [`RunError::Failed`] with the reason.
+pub fn start(config: RunConfig, opts: &RunOptions) -> Result<Value, RunError> {
     config.validate()?;
     let dir = &opts.out;
     if dir.join("run.json").exists() || dir.join("checkpoint.json").exists() {
-        return Err(format!(
+        return Err(RunError::Failed(format!(
             "{} holds another run (run.json); use `jam run --resume {}` or another --out",
             dir.display(),
             dir.display()
-        ));
+        )));
     }
     fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let lock = DirLock::acquire(dir)?;
@@ -488,7 +526,7 @@ pub fn start(config: RunConfig, opts: &RunOptions) -> Result<Value, String> {
 
 /// A fresh run in a locked directory (also a resume of a run killed before
 /// its first checkpoint: the same parameters give the same bits).
-fn begin(config: RunConfig, opts: &RunOptions, _lock: DirLock) -> Result<Value, String> {
+fn begin(config: RunConfig, opts: &RunOptions, _lock: DirLock) -> Result<Value, RunError> {
     let dir = &opts.out;
     let _ = fs::remove_file(dir.join("frames.xyz"));
     let (particles, bx) = initial_configuration(&config)?;
@@ -508,7 +546,11 @@ fn begin(config: RunConfig, opts: &RunOptions, _lock: DirLock) -> Result<Value, 
 }
 
 /// Continue the run in `opts.out` from its checkpoint.
-pub fn resume(opts: &RunOptions) -> Result<Value, String> {
+///
+/// # Errors
+/// As [`start`]; also when the directory holds no run, or a checkpoint of
+/// another format version.
+pub fn resume(opts: &RunOptions) -> Result<Value, RunError> {
     let dir = &opts.out;
     let path = dir.join("checkpoint.json");
     if !path.exists() {
@@ -522,19 +564,19 @@ pub fn resume(opts: &RunOptions) -> Result<Value, String> {
             config.validate()?;
             return begin(config, opts, lock);
         }
-        return Err(format!(
+        return Err(RunError::Failed(format!(
             "{} has no checkpoint.json to resume from",
             dir.display()
-        ));
+        )));
     }
     let _lock = DirLock::acquire(dir)?;
     let ck: Checkpoint = read_json(&path)?;
     if ck.version != CHECKPOINT_VERSION {
-        return Err(format!(
+        return Err(RunError::Failed(format!(
             "{} was written by an incompatible jam (checkpoint version {})",
             path.display(),
             ck.version
-        ));
+        )));
     }
     let config = ck.config.clone();
     config.validate()?;
@@ -590,6 +632,7 @@ fn initial_configuration(config: &RunConfig) -> Result<(Particles, LeesEdwardsBo
                 .seed(config.seed)
                 .build()
                 .map_err(|e| e.to_string())?;
+            check_skin(config, bx.length)?;
             // Soft start: relax the near-coincident pairs of the random
             // packing so the first sheared steps are far inside the bound.
             let field =
@@ -601,11 +644,28 @@ fn initial_configuration(config: &RunConfig) -> Result<(Particles, LeesEdwardsBo
     }
 }
 
+/// The neighbour-list skin must leave the cell search local: a skin beyond
+/// `L/4` makes every cell a neighbour of every other and the search
+/// quadratic (`--skin 1e9` once ran 447 steps in 30 s). Checked as soon as
+/// `L` is known, before any step.
+fn check_skin(config: &RunConfig, length: f64) -> Result<(), String> {
+    if config.skin > 0.25 * length {
+        return Err(format!(
+            "--skin {} is beyond L/4 = {} for this box (N = {}, L = {length}): the neighbour search would cover the whole box; use a skin of order 0.1-1",
+            config.skin,
+            0.25 * length,
+            config.n
+        ));
+    }
+    Ok(())
+}
+
 fn make_driver(
     config: &RunConfig,
     particles: Particles,
     bx: LeesEdwardsBox,
 ) -> Result<ShearDriver, String> {
+    check_skin(config, bx.length)?;
     let mut field = VerletList::new(Harmonic::default(), config.skin).map_err(|e| e.to_string())?;
     // One simulation per process, owning its threads: poll between steps.
     field.spin_pool = true;
@@ -682,7 +742,7 @@ fn execute(
     mut acc: Accumulated,
     elapsed_before: f64,
     opts: &RunOptions,
-) -> Result<Value, String> {
+) -> Result<Value, RunError> {
     let dir = &opts.out;
     let started = Instant::now();
     let total = config.steps(config.strain);
@@ -694,17 +754,17 @@ fn execute(
     let k_ckpt = config.steps(config.checkpoint_every);
     let n_corr_total = (total / k_corr).saturating_sub(transient / k_corr);
     if n_corr_total == 0 {
-        return Err(format!(
+        return Err(RunError::Failed(format!(
             "no correlation frame falls after the transient: lower --corr-every ({}) or raise --strain",
             config.corr_every
-        ));
+        )));
     }
     let n_window_total = (total / k_window).saturating_sub(transient / k_window);
     if n_window_total == 0 {
-        return Err(format!(
+        return Err(RunError::Failed(format!(
             "no window frame falls after the transient: lower --window-every ({}) or raise --strain",
             config.window_every.unwrap_or(config.corr_every)
-        ));
+        )));
     }
     // Jackknife blocks of correlation frames (fixed for the whole run).
     let n_blocks = n_corr_total.min(10) as usize;
@@ -808,15 +868,14 @@ fn execute(
         &run_json(&config, driver.length, Some(timing)),
     )?;
     if interrupted {
-        return Err(format!(
-            "stopped at step {} of {} (strain {:.6}); checkpoint written: continue with `jam run --resume {}`",
-            driver.step,
+        return Err(RunError::Stopped {
+            step: driver.step,
             total,
-            driver.strain(),
-            dir.display()
-        ));
+            strain: driver.strain(),
+            dir: dir.display().to_string(),
+        });
     }
-    finish(dir, &config, driver.length, &acc)
+    Ok(finish(dir, &config, driver.length, &acc)?)
 }
 
 fn progress_bar(quiet: bool, total: u64, at: u64) -> indicatif::ProgressBar {

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use jam_fit::fit_power;
 use serde_json::{Value, json};
 
+use crate::RunError;
 use crate::files::{read_json, write_atomic, write_json};
 use crate::plots::{Series, plot};
 use crate::run::{self, RunConfig, RunOptions};
@@ -17,16 +18,25 @@ pub fn run_dir(out: &Path, phi: f64, rate: f64) -> PathBuf {
         .join(format!("rate-{rate:e}"))
 }
 
-/// Run (or resume) the whole sweep.
+/// Run (or resume) the whole sweep: for every `phi`, the `rates` from the
+/// largest to the smallest, each run starting from the previous rate's last
+/// configuration, in `out/phi-PHI/rate-RATE`; then `sweep.csv`,
+/// `sweep.json` and the power-law fits against the rate.
+///
+/// # Errors
+/// As [`run::start`]; also when a rate's directory holds a run with other
+/// parameters.
 pub fn sweep(
     base: &RunConfig,
     phis: &[f64],
     rates: &[f64],
     out: &Path,
     quiet: bool,
-) -> Result<Value, String> {
+) -> Result<Value, RunError> {
     if rates.is_empty() || phis.is_empty() {
-        return Err("--rates and --phis need at least one value each".into());
+        return Err(RunError::Failed(
+            "--rates and --phis need at least one value each".into(),
+        ));
     }
     let mut rates = rates.to_vec();
     rates.sort_by(|a, b| b.abs().total_cmp(&a.abs()));
@@ -64,7 +74,7 @@ pub fn sweep(
             rows.push((phi, rate, summary));
         }
     }
-    write_outputs(out, &rows)
+    Ok(write_outputs(out, &rows)?)
 }
 
 /// A rate directory already holding a run (finished or not) must hold one
