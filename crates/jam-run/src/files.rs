@@ -55,7 +55,7 @@ pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, Strin
 }
 
 /// A lock on a run directory: `DIR/.lock` holding the owner's identity
-/// ([`process_identity`]), removed on drop.
+/// (the process id with its start time), removed on drop.
 pub struct DirLock {
     path: PathBuf,
 }

@@ -4,7 +4,7 @@
 //! runs it in a directory, writing the time series, checkpoints (bit-exact
 //! resume from any of them with [`resume`]), the pooled correlation tables,
 //! the fit of `g(x)` with jackknife and start-shift errors, and
-//! `summary.json`; [`sweep`] chains runs from the largest rate to the
+//! `summary.json`; [`sweep()`] chains runs from the largest rate to the
 //! smallest with power-law fits. The files and their keys are described in
 //! `docs/cli.md`, the fit protocol in `docs/analysis.md`.
 //!
