@@ -75,9 +75,11 @@ pub struct ProtocolOutcome {
 pub enum StartRule {
     /// A fixed `x`.
     Fixed(f64),
-    /// `factor * xi`, never below `floor`, with `xi` from the fit on that
-    /// range, iterated from `floor` until the set of points in the range no
-    /// longer changes (at most [`MAX_START_ITERATIONS`] fits).
+    /// The first data point `x_s >= floor` at which the exp2 fit on
+    /// `[x_s, L/2]` is acceptable and `factor * xi <= x_s`, searched point
+    /// by point upward to `L/4` (at most [`MAX_START_ITERATIONS`] fits).
+    /// Without such a point the start stays at `floor`, unconverged, and
+    /// the protocol falls back to exp1.
     MultipleOfXi {
         /// Start over `xi`.
         factor: f64,
@@ -93,14 +95,13 @@ pub struct StartOutcome {
     pub start: f64,
     /// exp2 fits made to find it (1 for a fixed start).
     pub iterations: usize,
-    /// `false` when [`StartRule::MultipleOfXi`] stopped at
-    /// [`MAX_START_ITERATIONS`] without a fixed point, or at a fit that was
-    /// not acceptable (then the start is that fit's).
+    /// `false` when [`StartRule::MultipleOfXi`] found no start (then the
+    /// start is the floor and the fit is the one from there).
     pub converged: bool,
 }
 
 /// Most exp2 fits made to find a [`StartRule::MultipleOfXi`] start.
-pub const MAX_START_ITERATIONS: usize = 20;
+pub const MAX_START_ITERATIONS: usize = 400;
 
 /// A fit protocol: where the exp2 range starts, which verdicts reject exp2,
 /// and the start shift for the systematic error.
@@ -127,7 +128,8 @@ impl Protocol {
         exp1_comparison: false,
     };
     /// The protocol of `jam run` and `jam sweep` (docs/analysis.md, "The fit
-    /// range and its systematic error"): exp2 from `max(2, xi)`, iterated;
+    /// range and its systematic error"): exp2 from the first point `x_s >= 2`
+    /// where it is acceptable with `xi <= x_s`;
     /// a non-quadratic chi^2 alone does not reject exp2; the start moved by
     /// ±50 % for the systematic error; exp1 always fitted beside it.
     pub const PAPER: Protocol = Protocol {
@@ -297,26 +299,43 @@ fn exp2_with_start(
         }
         StartRule::MultipleOfXi { factor, floor } => (factor, floor),
     };
-    let mut start = floor;
-    for k in 1..=MAX_START_ITERATIONS {
+    // Scan the starts upward over the data points, from the first at or
+    // above the floor, to the first whose exp2 fit is acceptable and has
+    // `factor * xi <= start`. The search ends at L/4 (too little of the long
+    // term is left beyond it); then the fit from the floor is returned,
+    // unconverged, and the protocol falls back to exp1.
+    let last = 0.25 * l;
+    let mut k = x.partition_point(|&v| v < floor);
+    let mut first: Option<FitReport<Exp2Params>> = None;
+    let mut fits = 0;
+    while k < x.len() && x[k] <= last && fits < MAX_START_ITERATIONS {
+        let start = x[k].max(floor);
         let fit = fit_exp2(x, y, sigma, l, Some((start, 0.5 * l)))?;
-        let next = (factor * fit.params.xi).max(floor);
-        // The fit sees only the points in its range: a start that keeps the
-        // same first point is the same fit, so that is the fixed point.
-        let same_points = next.is_finite()
-            && x.partition_point(|&v| v < next) == x.partition_point(|&v| v < start);
+        fits += 1;
+        let wanted = factor * fit.params.xi;
         let acceptable = protocol.accepts(&fit);
-        if same_points || !acceptable || k == MAX_START_ITERATIONS || !next.is_finite() {
+        if acceptable && wanted.is_finite() && wanted <= x[k] {
             let outcome = StartOutcome {
                 start,
-                iterations: k,
-                converged: same_points && acceptable,
+                iterations: fits,
+                converged: true,
             };
             return Ok((fit, outcome));
         }
-        start = next;
+        if first.is_none() {
+            first = Some(fit);
+        }
+        k += 1;
     }
-    unreachable!("the loop returns at its last iteration")
+    let outcome = StartOutcome {
+        start: floor,
+        iterations: fits.max(1),
+        converged: false,
+    };
+    match first {
+        Some(fit) => Ok((fit, outcome)),
+        None => Ok((fit_exp2(x, y, sigma, l, Some((floor, 0.5 * l)))?, outcome)),
+    }
 }
 
 /// The starts `(1 - shift) start` and `(1 + shift) start` (none for shift 0).

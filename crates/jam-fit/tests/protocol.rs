@@ -285,3 +285,39 @@ fn ill_determined_shifted_fits_do_not_count() {
     let sys = start_systematic(&central, &[Some(ill), None, Some(good.clone())], |p| p.xi);
     assert_eq!(sys, Some((good.params.xi - central.params.xi).abs()));
 }
+
+/// The start rule on a measured g(x) (N = 65536 at 1e-4, docs/data): exp2
+/// from x = 2 is degenerate there, so the scan must move on, and the start it
+/// returns is the first point where a direct exp2 fit is acceptable with
+/// `xi <= start`, every earlier point failing that by direct fits.
+#[test]
+fn start_rule_on_a_measured_g_is_the_first_acceptable_point() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../docs/data/chain-65536/rate-1e-4/corr.csv"
+    );
+    let t = read_table(&std::fs::read_to_string(path).unwrap(), "g").unwrap();
+    let (x, y): (Vec<f64>, Vec<f64>) =
+        t.x.iter()
+            .zip(&t.y)
+            .filter(|(x, y)| **x > 0.0 && y.is_finite())
+            .map(|(x, y)| (*x, *y))
+            .unzip();
+    let l = 300.5555233927277;
+    let out = fit_protocol_with(&x, &y, None, l, &Protocol::PAPER).unwrap();
+    assert!(out.start.converged);
+    assert_eq!(out.choice, ModelChoice::Exp2);
+    let ok = |r: &FitReport<Exp2Params>| shifted_fit_counts(r);
+    let s = out.start.start;
+    assert!(x.contains(&s), "the start is a data point");
+    assert!(ok(&out.exp2) && out.exp2.params.xi <= s);
+    let from_two = fit_exp2(&x, &y, None, l, None).unwrap();
+    assert!(
+        !ok(&from_two),
+        "exp2 from x = 2 is acceptable: the test sees no scan"
+    );
+    for &x0 in x.iter().filter(|&&v| v >= DEFAULT_X_MIN && v < s) {
+        let f = fit_exp2(&x, &y, None, l, Some((x0, 0.5 * l))).unwrap();
+        assert!(!(ok(&f) && f.params.xi <= x0), "x = {x0} already qualifies");
+    }
+}
