@@ -1214,3 +1214,40 @@ fn negative_rates_and_an_oversized_skin() {
     assert_eq!(err.lines().count(), 1);
     assert!(!tmp.path().join("skin").join("timeseries.csv").exists());
 }
+
+/// An exp2 that the protocol keeps only because its chi^2 is not quadratic
+/// is judged by its jackknife interval: at N = 4096, 1e-3, 2 sampled strain
+/// units the protocol's exp2 carries `NonQuadraticChi2` alone, its ell has
+/// a jackknife error above 50 %, and the run reports exp1, saying why.
+#[test]
+fn a_non_quadratic_exp2_with_a_wide_jackknife_interval_falls_back() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    run_ok(&[
+        "run",
+        "--n",
+        "4096",
+        "--strain",
+        "3",
+        "--transient",
+        "1",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let fit = json(&dir.join("fit.json"));
+    assert_eq!(fit["model"], "exp2", "the protocol itself kept exp2");
+    assert_eq!(fit["non_quadratic"], true);
+    let status = fit["exp2"]["status"].as_str().unwrap();
+    assert!(
+        status
+            .split("; ")
+            .all(|r| r.starts_with("NonQuadraticChi2")),
+        "{status}"
+    );
+    let s = json(&dir.join("summary.json"));
+    assert_eq!(s["fit"]["model"], "exp1");
+    let why = &s["fit"]["exp2_rejected_by_jackknife"];
+    assert!(why["ell_jackknife_relative_error"].as_f64().unwrap() > 0.5);
+    assert_eq!(why["limit"].as_f64().unwrap(), 0.5);
+}

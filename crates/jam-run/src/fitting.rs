@@ -2,7 +2,7 @@
 
 use jam_corr::{LineAccumulator, LineCorrelations};
 use jam_fit::{
-    Exp1Params, Exp2Params, FitError, FitReport, ModelChoice, Protocol, ProtocolOutcome,
+    Exp1Params, Exp2Params, FitReport, MAX_RELATIVE_ERROR, ModelChoice, Protocol, ProtocolOutcome,
     exp1_model, exp2_model, fit_exp1, fit_exp2, fit_protocol_with, jackknife_error,
     shifted_fit_counts, start_systematic,
 };
@@ -147,50 +147,84 @@ pub fn fit_with_jackknife(line: &LineCorrelations, blocks: &[LineAccumulator], l
             };
         }
     };
-    let chosen = match (&outcome.choice, &outcome.exp1) {
+    let mut chosen = match (&outcome.choice, &outcome.exp1) {
         (ModelChoice::Exp1 { .. }, Some(r)) => Chosen::Exp1(r.clone()),
         _ => Chosen::Exp2(outcome.exp2.clone()),
     };
     // Jackknife: refit each leave-one-block-out g with the chosen model and range.
     let loo = LineAccumulator::leave_one_out(blocks).unwrap_or_default();
-    let mut samples: Vec<Vec<f64>> = Vec::new();
-    let comparison = match (&chosen, &outcome.exp1) {
-        (Chosen::Exp2(_), Some(r)) => Some(r.clone()),
-        _ => None,
+    let loo_points: Vec<(Vec<f64>, Vec<f64>)> = loo
+        .iter()
+        .filter_map(|acc| acc.result().ok().map(|res| fit_points(&res)))
+        .collect();
+    let samples_of = |chosen: &Chosen| -> Vec<Vec<f64>> {
+        loo_points
+            .iter()
+            .filter_map(|(xj, gj)| match chosen {
+                Chosen::Exp2(r) => fit_exp2(xj, gj, None, l, Some(r.range)).ok().map(|f| {
+                    vec![
+                        f.params.a,
+                        f.params.xi,
+                        f.params.b,
+                        f.params.ell,
+                        f.params.b / f.params.a,
+                    ]
+                }),
+                Chosen::Exp1(r) => fit_exp1(xj, gj, None, l, Some(r.range))
+                    .ok()
+                    .map(|f| vec![f.params.a, f.params.xi, f.params.b_bar]),
+            })
+            .collect()
     };
-    let mut comparison_xi: Vec<f64> = Vec::new();
-    for acc in &loo {
-        let Ok(res) = acc.result() else { continue };
-        let (xj, gj) = fit_points(&res);
-        if let Some(c) = &comparison
-            && let Ok(f) = fit_exp1(&xj, &gj, None, l, Some(c.range))
-        {
-            comparison_xi.push(f.params.xi);
-        }
-        let v: Result<Vec<f64>, FitError> = match &chosen {
-            Chosen::Exp2(r) => fit_exp2(&xj, &gj, None, l, Some(r.range)).map(|f| {
-                vec![
-                    f.params.a,
-                    f.params.xi,
-                    f.params.b,
-                    f.params.ell,
-                    f.params.b / f.params.a,
-                ]
-            }),
-            Chosen::Exp1(r) => fit_exp1(&xj, &gj, None, l, Some(r.range))
-                .map(|f| vec![f.params.a, f.params.xi, f.params.b_bar]),
-        };
-        if let Ok(v) = v {
-            samples.push(v);
-        }
-    }
-    let jk = |k: usize| -> Option<f64> {
+    let jk_of = |samples: &[Vec<f64>], k: usize| -> Option<f64> {
         if samples.len() < 2 || samples.len() != loo.len() {
             return None;
         }
         let col: Vec<f64> = samples.iter().map(|s| s[k]).collect();
         jackknife_error(&col).ok().filter(|e| e.is_finite())
     };
+    let mut samples = samples_of(&chosen);
+    // An exp2 kept although its chi^2 is not quadratic is judged by its
+    // jackknife interval instead of the covariance: the relative error of
+    // ell must pass the same 50 % test (docs/analysis.md, "The fit range and
+    // its systematic error"), else the protocol's exp1 is the result.
+    let mut rejected_by_jackknife: Option<Value> = None;
+    if let (Chosen::Exp2(r), Some(exp1), true) = (&chosen, &outcome.exp1, outcome.non_quadratic) {
+        let relative = jk_of(&samples, 3).map(|e| e / r.params.ell);
+        if !relative.is_some_and(|q| q <= MAX_RELATIVE_ERROR) {
+            rejected_by_jackknife = Some(json!({
+                "ell_jackknife_relative_error": relative,
+                "limit": MAX_RELATIVE_ERROR,
+            }));
+            chosen = Chosen::Exp1(exp1.clone());
+            samples = samples_of(&chosen);
+        }
+    }
+    let comparison = match (&chosen, &outcome.exp1) {
+        (Chosen::Exp2(_), Some(r)) => Some(r.clone()),
+        _ => None,
+    };
+    let comparison_xi: Vec<f64> = match &comparison {
+        Some(c) => loo_points
+            .iter()
+            .filter_map(|(xj, gj)| fit_exp1(xj, gj, None, l, Some(c.range)).ok())
+            .map(|f| f.params.xi)
+            .collect(),
+        None => Vec::new(),
+    };
+    // exp1's start moved by the protocol's shift (the protocol fits these
+    // itself only when it chose exp1).
+    let exp1_shifted: Vec<Option<FitReport<Exp1Params>>> = match &chosen {
+        Chosen::Exp1(r) if outcome.exp1_shifted.is_empty() => {
+            let shift = Protocol::PAPER.start_shift;
+            [1.0 - shift, 1.0 + shift]
+                .iter()
+                .map(|f| fit_exp1(&x, &g, None, l, Some((f * r.range.0, r.range.1))).ok())
+                .collect()
+        }
+        _ => outcome.exp1_shifted.clone(),
+    };
+    let jk = |k: usize| jk_of(&samples, k);
     let summary = match &chosen {
         Chosen::Exp2(r) => {
             let p = r.params;
@@ -244,8 +278,9 @@ pub fn fit_with_jackknife(line: &LineCorrelations, blocks: &[LineAccumulator], l
                 "exp2_status": status_json(&outcome.exp2.status),
                 "A": p.a, "A_error": jk(0),
                 "xi": p.xi, "xi_error": jk(1),
-                "xi_systematic": start_systematic(r, &outcome.exp1_shifted, |p| p.xi),
-                "xi_shifted": outcome.exp1_shifted.iter().map(|f| f.as_ref().filter(|f| shifted_fit_counts(f)).map(|f| f.params.xi)).collect::<Vec<_>>(),
+                "xi_systematic": start_systematic(r, &exp1_shifted, |p| p.xi),
+                "xi_shifted": exp1_shifted.iter().map(|f| f.as_ref().filter(|f| shifted_fit_counts(f)).map(|f| f.params.xi)).collect::<Vec<_>>(),
+                "exp2_rejected_by_jackknife": rejected_by_jackknife,
                 "Bbar": p.b_bar, "Bbar_error": jk(2),
                 "ell": Value::Null, "B": Value::Null, "B_over_A": Value::Null,
                 "error_source": "jackknife over blocks of frames",
