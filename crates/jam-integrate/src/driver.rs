@@ -130,6 +130,43 @@ pub enum RunError {
     },
 }
 
+/// A number of steps as a whole count: the nearest integer when within
+/// `1e-9` of it (so that `0.3 / (1e-4 * 0.2) = 14999.999...` is 15000), else
+/// rounded up, so that an interval is never cut short. The one conversion
+/// from strain (or time) to steps; see [`steps_for_interval`].
+pub fn whole_steps(steps: f64) -> u64 {
+    let nearest = steps.round();
+    if (steps - nearest).abs() < 1e-9 * nearest.max(1.0) {
+        nearest as u64
+    } else {
+        steps.ceil() as u64
+    }
+}
+
+/// Steps for a strain `interval` at `shear_rate` and `dt` (time units at
+/// zero rate), by [`whole_steps`]: at least 1 for a positive interval, 0 for
+/// an interval `<= 0` (never taken).
+///
+/// ```
+/// use jam_integrate::steps_for_interval;
+/// assert_eq!(steps_for_interval(0.3, 1e-4, 0.2), 15000); // not 14999
+/// assert_eq!(steps_for_interval(0.01, 1e-3, 0.3), 34); // 33.3 rounded up
+/// assert_eq!(steps_for_interval(1e-9, 1e-3, 0.2), 1);
+/// assert_eq!(steps_for_interval(0.0, 1e-3, 0.2), 0);
+/// assert_eq!(steps_for_interval(2.0, 0.0, 0.5), 4); // time at zero rate
+/// ```
+pub fn steps_for_interval(interval: f64, shear_rate: f64, dt: f64) -> u64 {
+    if !(interval > 0.0) {
+        return 0;
+    }
+    let per_step = if shear_rate == 0.0 {
+        dt
+    } else {
+        (shear_rate * dt).abs()
+    };
+    whole_steps(interval / per_step).max(1)
+}
+
 /// Error type observers return.
 pub type ObserverError = Box<dyn std::error::Error + Send + Sync>;
 
@@ -508,13 +545,7 @@ impl ShearDriver {
                 expected: "a strain reachable at the current (non-zero) shear rate",
             });
         }
-        // Guard against 0.3/1e-4/0.2 = 14999.999...: round when within 1e-9.
-        let nearest = remaining.round();
-        Ok(if (remaining - nearest).abs() < 1e-9 * nearest.max(1.0) {
-            nearest as u64
-        } else {
-            remaining.ceil() as u64
-        })
+        Ok(whole_steps(remaining))
     }
 
     /// Run until the strain reaches `target`, observing every `every` steps.

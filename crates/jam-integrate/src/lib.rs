@@ -11,6 +11,7 @@ pub mod stepper;
 
 pub use driver::{
     DEFAULT_MAX_DISPLACEMENT, Frame, NoObserver, Observer, ObserverError, Observers, RestartState,
-    RunError, RunSummary, ShearDriver, ShearParams, relax_overlaps,
+    RunError, RunSummary, ShearDriver, ShearParams, relax_overlaps, steps_for_interval,
+    whole_steps,
 };
 pub use stepper::{Euler, Heun, StepContext, StepFailure, StepReport, Stepper, stepper_by_name};

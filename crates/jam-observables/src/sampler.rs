@@ -117,12 +117,8 @@ impl Observer for StaticsSampler {
 }
 
 /// Steps between samples for a strain interval at a shear rate and time step
-/// (at least 1; `interval` is taken as a number of time units at zero rate).
+/// (at least 1; `interval` is taken as a number of time units at zero rate):
+/// [`jam_integrate::steps_for_interval`], the conversion every part of jam uses.
 pub fn steps_per_sample(interval: f64, shear_rate: f64, dt: f64) -> u64 {
-    let per_step = if shear_rate == 0.0 {
-        dt
-    } else {
-        (shear_rate * dt).abs()
-    };
-    ((interval / per_step).round() as u64).max(1)
+    jam_integrate::steps_for_interval(interval, shear_rate, dt).max(1)
 }

@@ -161,28 +161,10 @@ impl RunConfig {
         Ok(())
     }
 
-    /// Strain (or time, at zero rate) per step.
-    fn per_step(&self) -> f64 {
-        if self.rate == 0.0 {
-            self.dt
-        } else {
-            (self.rate * self.dt).abs()
-        }
-    }
-
-    /// Steps for an interval (at least 1 when the interval is positive).
+    /// Steps for an interval (at least 1 when the interval is positive, 0
+    /// for none): [`jam_integrate::steps_for_interval`].
     fn steps(&self, interval: f64) -> u64 {
-        if interval <= 0.0 {
-            return 0;
-        }
-        let s = interval / self.per_step();
-        let r = s.round();
-        let steps = if (s - r).abs() < 1e-9 * r.max(1.0) {
-            r
-        } else {
-            s.ceil()
-        };
-        (steps as u64).max(1)
+        jam_integrate::steps_for_interval(interval, self.rate, self.dt)
     }
 }
 
