@@ -156,7 +156,8 @@ pub fn whole_steps(steps: f64) -> u64 {
 /// assert_eq!(steps_for_interval(2.0, 0.0, 0.5), 4); // time at zero rate
 /// ```
 pub fn steps_for_interval(interval: f64, shear_rate: f64, dt: f64) -> u64 {
-    if !(interval > 0.0) {
+    // NaN counts as no interval, like a non-positive one.
+    if interval.is_nan() || interval <= 0.0 {
         return 0;
     }
     let per_step = if shear_rate == 0.0 {
