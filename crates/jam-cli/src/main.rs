@@ -12,7 +12,9 @@ use jam_run::{RunConfig, run, sweep};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use clap::builder::PossibleValuesParser;
 use clap::{Args, Parser, Subcommand};
+use jam_integrate::STEPPER_NAMES;
 
 #[derive(Parser)]
 #[command(
@@ -51,8 +53,9 @@ struct Physics {
     /// Time step (units of t0).
     #[arg(long, default_value_t = RunConfig::default().dt)]
     dt: f64,
-    /// Integrator: euler or heun.
-    #[arg(long, default_value_t = RunConfig::default().integrator)]
+    /// Integrator.
+    #[arg(long, default_value_t = RunConfig::default().integrator,
+          value_parser = PossibleValuesParser::new(STEPPER_NAMES))]
     integrator: String,
     /// Seed of the random start.
     #[arg(long, default_value_t = RunConfig::default().seed)]
@@ -195,8 +198,8 @@ struct BenchCli {
     /// Number of particles.
     #[arg(long, default_value_t = 65536)]
     n: usize,
-    /// euler or heun.
-    #[arg(long, default_value = "euler")]
+    /// Integrator.
+    #[arg(long, default_value = "euler", value_parser = PossibleValuesParser::new(STEPPER_NAMES))]
     integrator: String,
     /// Threads.
     #[arg(long, default_value_t = 1)]

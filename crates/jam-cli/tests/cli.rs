@@ -358,8 +358,8 @@ fn errors_give_one_line_and_non_zero_exit() {
             "--out",
             t.join("x").to_str().unwrap(),
         ],
-        1,
-        "integrator",
+        2,
+        "possible values: euler, heun",
     );
     fails(
         &[

@@ -14,4 +14,6 @@ pub use driver::{
     RunError, RunSummary, ShearDriver, ShearParams, relax_overlaps, steps_for_interval,
     whole_steps,
 };
-pub use stepper::{Euler, Heun, StepContext, StepFailure, StepReport, Stepper, stepper_by_name};
+pub use stepper::{
+    Euler, Heun, STEPPER_NAMES, StepContext, StepFailure, StepReport, Stepper, stepper_by_name,
+};

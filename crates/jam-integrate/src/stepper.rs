@@ -321,7 +321,19 @@ impl Stepper for Heun {
     }
 }
 
-/// The stepper named `name` (`"euler"` or `"heun"`), boxed.
+/// The names [`stepper_by_name`] knows, the one list that the CLI offers and
+/// the run validates against: add a stepper here and in the match below.
+pub const STEPPER_NAMES: [&str; 2] = ["euler", "heun"];
+
+/// The stepper named `name` (one of [`STEPPER_NAMES`]), boxed.
+///
+/// ```
+/// use jam_integrate::{STEPPER_NAMES, stepper_by_name};
+/// for name in STEPPER_NAMES {
+///     assert_eq!(stepper_by_name(name).unwrap().name(), name);
+/// }
+/// assert!(stepper_by_name("rk4").is_none());
+/// ```
 pub fn stepper_by_name(name: &str) -> Option<Box<dyn Stepper>> {
     match name {
         "euler" => Some(Box::new(Euler::new())),

@@ -41,7 +41,7 @@ pub struct RunConfig {
     pub rate: f64,
     /// Time step.
     pub dt: f64,
-    /// `euler` or `heun`.
+    /// The stepper, one of [`jam_integrate::STEPPER_NAMES`].
     pub integrator: String,
     /// Seed of the random start.
     pub seed: u64,
@@ -134,7 +134,8 @@ impl RunConfig {
         pos("dt", self.dt)?;
         if stepper_by_name(&self.integrator).is_none() {
             return Err(format!(
-                "--integrator must be euler or heun, got {}",
+                "--integrator must be one of {}, got {}",
+                jam_integrate::STEPPER_NAMES.join(", "),
                 self.integrator
             ));
         }
