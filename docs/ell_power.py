@@ -6,7 +6,7 @@
 
 For each start x_lo of the exp2 fit range (the rows of the CSV that
 `docs/exp2_range.py` writes), it takes the rates (at most R) whose fit is
-well determined by SPEC section 6's protocol (ell <= 0.4 L, B/A >= 0.01,
+well determined by the verdicts of docs/analysis.md, "Fit models" (ell <= 0.4 L, B/A >= 0.01,
 xi/ell <= 0.8, relative error of ell at most 50%, no singular Jacobian)
 and fits, with `jam fit --model power` (the binary from $JAM, default
 target/release/jam):
@@ -38,7 +38,7 @@ def arg(argv, name, default):
 
 
 def usable(r, phi):
-    """SPEC section 6: the exp2 fit is not ill-determined."""
+    """docs/analysis.md, "Fit models": the exp2 fit is not ill-determined."""
     try:
         xi, ell, ba = float(r["xi"]), float(r["ell"]), float(r["B_over_A"])
         xe, ee = float(r["xi_err"]), float(r["ell_err"])

@@ -31,7 +31,7 @@ def config(d):
 
 def box_length(cfg):
     """Box side L of a bidisperse packing (equal numbers, diameters 1 and
-    `ratio`) of `n` disks at packing fraction `phi` (SPEC section 1)."""
+    `ratio`) of `n` disks at packing fraction `phi` (docs/model.md, "Particles and box")."""
     return math.sqrt(cfg["n"] / 2 * math.pi / 4 * (1 + cfg["ratio"] ** 2) / cfg["phi"])
 
 
