@@ -65,7 +65,8 @@ pub struct ProtocolOutcome {
     /// `None` where that fit failed (too few points); empty when the
     /// protocol asked for no shift.
     pub exp2_shifted: Vec<Option<FitReport<Exp2Params>>>,
-    /// The same for exp1, when it is the choice.
+    /// The same for exp1 (start 2 moved, end kept), whenever
+    /// [`ProtocolOutcome::exp1`] is present: the choice, or the comparison.
     pub exp1_shifted: Vec<Option<FitReport<Exp1Params>>>,
 }
 
@@ -375,16 +376,28 @@ pub fn fit_protocol_with(
             None => (Exp1Cutoff::NoInteriorMinimum, EXP1_CUTOFF_OF_L * l),
         }
     };
+    let exp1_shifted_to = |hi: f64| -> Vec<Option<FitReport<Exp1Params>>> {
+        shifted_starts(DEFAULT_X_MIN, protocol.start_shift)
+            .iter()
+            .map(|&s| fit_exp1(x, y, sigma, l, Some((s, hi))).ok())
+            .collect()
+    };
     if protocol.accepts(&exp2) {
         let exp2_shifted = shifts
             .iter()
             .map(|&s| fit_exp2(x, y, sigma, l, Some((s, exp2.range.1))).ok())
             .collect();
-        let exp1 = if protocol.exp1_comparison {
+        let (exp1, exp1_shifted) = if protocol.exp1_comparison {
             let (_, hi) = exp1_range(&exp2);
-            fit_exp1(x, y, sigma, l, Some((DEFAULT_X_MIN, hi))).ok()
+            let exp1 = fit_exp1(x, y, sigma, l, Some((DEFAULT_X_MIN, hi))).ok();
+            let shifted = if exp1.is_some() {
+                exp1_shifted_to(hi)
+            } else {
+                Vec::new()
+            };
+            (exp1, shifted)
         } else {
-            None
+            (None, Vec::new())
         };
         return Ok(ProtocolOutcome {
             choice: ModelChoice::Exp2,
@@ -393,15 +406,12 @@ pub fn fit_protocol_with(
             exp1,
             start,
             exp2_shifted,
-            exp1_shifted: Vec::new(),
+            exp1_shifted,
         });
     }
     let (cutoff, hi) = exp1_range(&exp2);
     let exp1 = fit_exp1(x, y, sigma, l, Some((DEFAULT_X_MIN, hi)))?;
-    let exp1_shifted = shifted_starts(DEFAULT_X_MIN, protocol.start_shift)
-        .iter()
-        .map(|&s| fit_exp1(x, y, sigma, l, Some((s, hi))).ok())
-        .collect();
+    let exp1_shifted = exp1_shifted_to(hi);
     Ok(ProtocolOutcome {
         choice: ModelChoice::Exp1 {
             reasons: exp2.status.reasons().to_vec(),

@@ -212,18 +212,7 @@ pub fn fit_with_jackknife(line: &LineCorrelations, blocks: &[LineAccumulator], l
             .collect(),
         None => Vec::new(),
     };
-    // exp1's start moved by the protocol's shift (the protocol fits these
-    // itself only when it chose exp1).
-    let exp1_shifted: Vec<Option<FitReport<Exp1Params>>> = match &chosen {
-        Chosen::Exp1(r) if outcome.exp1_shifted.is_empty() => {
-            let shift = Protocol::PAPER.start_shift;
-            [1.0 - shift, 1.0 + shift]
-                .iter()
-                .map(|f| fit_exp1(&x, &g, None, l, Some((f * r.range.0, r.range.1))).ok())
-                .collect()
-        }
-        _ => outcome.exp1_shifted.clone(),
-    };
+    let exp1_shifted = &outcome.exp1_shifted;
     let jk = |k: usize| jk_of(&samples, k);
     let summary = match &chosen {
         Chosen::Exp2(r) => {
@@ -278,7 +267,7 @@ pub fn fit_with_jackknife(line: &LineCorrelations, blocks: &[LineAccumulator], l
                 "exp2_status": status_json(&outcome.exp2.status),
                 "A": p.a, "A_error": jk(0),
                 "xi": p.xi, "xi_error": jk(1),
-                "xi_systematic": start_systematic(r, &exp1_shifted, |p| p.xi),
+                "xi_systematic": start_systematic(r, exp1_shifted, |p| p.xi),
                 "xi_shifted": exp1_shifted.iter().map(|f| f.as_ref().filter(|f| shifted_fit_counts(f)).map(|f| f.params.xi)).collect::<Vec<_>>(),
                 "exp2_rejected_by_jackknife": rejected_by_jackknife,
                 "Bbar": p.b_bar, "Bbar_error": jk(2),
