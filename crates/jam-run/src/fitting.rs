@@ -125,6 +125,19 @@ pub fn outcome_json(o: &ProtocolOutcome) -> Value {
     })
 }
 
+/// A quantity of each shifted fit, `None` where the fit failed, does not
+/// [count](shifted_fit_counts) or gives a non-finite value.
+fn shifted_values<P>(fits: &[Option<FitReport<P>>], q: fn(&P) -> f64) -> Vec<Option<f64>> {
+    fits.iter()
+        .map(|f| {
+            f.as_ref()
+                .filter(|f| shifted_fit_counts(f))
+                .map(|f| q(&f.params))
+                .filter(|v| v.is_finite())
+        })
+        .collect()
+}
+
 enum Chosen {
     Exp2(FitReport<Exp2Params>),
     Exp1(FitReport<Exp1Params>),
@@ -220,18 +233,7 @@ pub fn fit_with_jackknife(line: &LineCorrelations, blocks: &[LineAccumulator], l
             let sys = |q: fn(&Exp2Params) -> f64| start_systematic(r, &outcome.exp2_shifted, q);
             // The values from the low and the high start, for power laws
             // that shift every rate's start together (jam sweep).
-            let shifted = |q: fn(&Exp2Params) -> f64| -> Vec<Option<f64>> {
-                outcome
-                    .exp2_shifted
-                    .iter()
-                    .map(|f| {
-                        f.as_ref()
-                            .filter(|f| shifted_fit_counts(f))
-                            .map(|f| q(&f.params))
-                            .filter(|v| v.is_finite())
-                    })
-                    .collect()
-            };
+            let shifted = |q: fn(&Exp2Params) -> f64| shifted_values(&outcome.exp2_shifted, q);
             let comparison_error = (comparison_xi.len() == loo.len() && loo.len() >= 2)
                 .then(|| jackknife_error(&comparison_xi).ok())
                 .flatten();
@@ -268,7 +270,7 @@ pub fn fit_with_jackknife(line: &LineCorrelations, blocks: &[LineAccumulator], l
                 "A": p.a, "A_error": jk(0),
                 "xi": p.xi, "xi_error": jk(1),
                 "xi_systematic": start_systematic(r, exp1_shifted, |p| p.xi),
-                "xi_shifted": exp1_shifted.iter().map(|f| f.as_ref().filter(|f| shifted_fit_counts(f)).map(|f| f.params.xi)).collect::<Vec<_>>(),
+                "xi_shifted": shifted_values(exp1_shifted, |p| p.xi),
                 "exp2_rejected_by_jackknife": rejected_by_jackknife,
                 "Bbar": p.b_bar, "Bbar_error": jk(2),
                 "ell": Value::Null, "B": Value::Null, "B_over_A": Value::Null,
