@@ -1,0 +1,78 @@
+//! The bits of a fixed run, pinned: a refactoring of the run, the kernels or
+//! the steppers that changes a trajectory, a sampled static or a pooled
+//! correlation by one bit fails here. The pinned digests were taken from
+//! commit 182a5a8 (before the run became generic over its pair law and
+//! observables); a change that is meant to alter the bits must say so and
+//! re-pin them.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
+
+use jam_run::{Checkpoint, RunConfig, RunOptions};
+
+/// FNV-1a over the bit patterns: stable across Rust versions and platforms.
+fn digest(values: impl IntoIterator<Item = f64>) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for v in values {
+        for b in v.to_bits().to_le_bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    h
+}
+
+fn numbers(csv: &str) -> Vec<f64> {
+    csv.lines()
+        .skip(1)
+        .flat_map(|l| {
+            l.split(',')
+                .map(|v| v.trim().parse::<f64>().unwrap_or(f64::NAN))
+        })
+        .collect()
+}
+
+#[test]
+fn a_fixed_run_keeps_its_bits() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = RunConfig {
+        n: 256,
+        rate: 1e-2,
+        transient: 0.1,
+        strain: 0.4,
+        corr_every: 0.02,
+        window_every: Some(0.1),
+        checkpoint_every: 0.1,
+        ..RunConfig::default()
+    };
+    let opts = RunOptions {
+        out: dir.path().to_path_buf(),
+        quiet: true,
+        ..RunOptions::default()
+    };
+    jam_run::start(config, &opts).unwrap();
+    let text = std::fs::read_to_string(dir.path().join("checkpoint.json")).unwrap();
+    let ck: Checkpoint = serde_json::from_str(&text).unwrap();
+    let positions = digest(ck.x.iter().chain(&ck.y).copied());
+    let statics = digest(
+        ck.samples
+            .iter()
+            .flat_map(|r| [r.energy, r.pressure, r.p_xy, r.sigma, r.z, r.z_nr]),
+    );
+    let corr = digest(numbers(
+        &std::fs::read_to_string(dir.path().join("corr.csv")).unwrap(),
+    ));
+    let windows = digest(numbers(
+        &std::fs::read_to_string(dir.path().join("windows.csv")).unwrap(),
+    ));
+    println!("{positions:#x} {statics:#x} {corr:#x} {windows:#x}");
+    assert_eq!(
+        [positions, statics, corr, windows],
+        [
+            0xe87a7b2c914ef011,
+            0x0cc0f2545740c534,
+            0xb780e247df51fb1c,
+            0x994430043847f867
+        ],
+        "the run's bits changed"
+    );
+}
