@@ -39,7 +39,7 @@ pub use forces::{
 pub use geometry::{LeesEdwardsBox, offset_for_strain, wrap_coordinate};
 pub use glam::DVec2;
 pub use neighbour::VerletList;
-pub use pair::{Harmonic, PairLaw};
+pub use pair::{Harmonic, PairConstants, PairLaw};
 pub use particles::{Bidisperse, Particles, Species};
 pub use reduce::max_ignoring_nan;
 pub use xyz::{XyzError, XyzFrame, read_frames, write_frame};

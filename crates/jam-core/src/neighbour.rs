@@ -34,13 +34,14 @@
 //!   the counting sort's scatter is serial.
 //! - **Diameter classes.** When the particles have at most two distinct
 //!   diameters (the bidisperse mixture), each entry also carries the class of
-//!   `j`, and the per-class-pair constants (`d_ij`, `cutoff^2`, `1/d_ij`,
-//!   `k_e/d_ij`) come from a 2x2 table: the hot loop loads no diameter and,
-//!   for [`Harmonic`], makes one square root and one division per contact,
-//!   `F_ij = (k_e/d_ij) (1/r - 1/d_ij) r_ij`. Other pair laws and
-//!   polydisperse packings use the generic [`pair_force`](crate::pair_force).
-
-use std::any::Any;
+//!   `j`, and the per-class-pair constants (`d_ij`, `cutoff^2` and the law's
+//!   [`PairLaw::constants`]) come from a 2x2 table: the hot loop loads no
+//!   diameter and evaluates [`PairLaw::force_over_r`], inlined for the
+//!   concrete law; for [`Harmonic`](crate::Harmonic) that is one square root and one
+//!   division per contact, `F_ij = (k_e/d_ij) (1/r - 1/d_ij) r_ij`, and a
+//!   law defined outside jam with the same two methods runs at the same
+//!   speed. Polydisperse packings use the generic
+//!   [`pair_force`](crate::pair_force).
 
 use glam::DVec2;
 use rayon::prelude::*;
@@ -52,7 +53,7 @@ use crate::forces::{
     check_out_length, max_or_nan,
 };
 use crate::geometry::LeesEdwardsBox;
-use crate::pair::{Harmonic, PairLaw};
+use crate::pair::{PairConstants, PairLaw};
 use crate::particles::Particles;
 use crate::reduce::{PAR_MIN, gather};
 use crate::spin::{Chunks, LazyPool, SpinPool};
@@ -83,10 +84,8 @@ struct Coef {
     d_ij: f64,
     /// `cutoff(d_ij)^2`.
     rc2: f64,
-    /// `1/d_ij`.
-    inv_d: f64,
-    /// `F(0) = k_e/d_ij` for the harmonic law.
-    k_over_d: f64,
+    /// The law's constants for these classes ([`PairLaw::constants`]).
+    law: PairConstants,
 }
 
 /// A Verlet neighbour list for the pair law `P`.
@@ -296,8 +295,9 @@ impl<P: PairLaw + 'static> VerletList<P> {
         // The class table holds the diameters of the build (a list is only
         // valid for the diameters it was built with).
         let classes_valid = self.classes.is_some() && self.class.len() == pos.len();
-        let harmonic = (&self.law as &dyn Any).downcast_ref::<Harmonic>().is_some();
-        let fast = harmonic && classes_valid;
+        // Any law runs in the class-table loop: its fast form comes through
+        // `PairLaw::force_over_r`, inlined for the concrete `P`.
+        let fast = classes_valid;
         let cx = Ctx {
             law: &self.law,
             request,
@@ -385,8 +385,7 @@ impl<P: PairLaw + 'static> VerletList<P> {
                 self.table[a][b] = Coef {
                     d_ij,
                     rc2: rc * rc,
-                    inv_d: 1.0 / d_ij,
-                    k_over_d: self.law.force(0.0, d_ij),
+                    law: self.law.constants(d_ij),
                 };
             }
         }
@@ -571,7 +570,7 @@ struct Ctx<'a, P> {
 }
 
 /// Forces (and, with `SUMS`, pair sums) of the particles of chunk `c`.
-/// `FAST`: class table and the harmonic law's one-division form.
+/// `FAST`: the class table and the law's [`PairLaw::force_over_r`].
 #[inline(always)]
 fn run_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
     cx: &Ctx<'_, P>,
@@ -583,7 +582,7 @@ fn run_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
     let base = c * CHUNK;
     let ends = &cx.end[base..base + out.len()];
     if FAST && !SUMS {
-        harmonic_chunk(cx, base, out, ends, list);
+        class_chunk(cx, base, out, ends, list);
     } else {
         general_chunk::<P, FAST, SUMS>(cx, base, out, ends, list, part);
     }
@@ -598,7 +597,7 @@ fn run_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
     );
 }
 
-/// The hot loop: harmonic forces from the class table, no pair sums.
+/// The hot loop: forces from the class table, no pair sums.
 ///
 /// - Branch-free: a listed pair that is not in contact gets a zero factor
 ///   (about half the entries are; a branch would mispredict).
@@ -612,7 +611,7 @@ fn run_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
 /// - Coincident centres are caught after the loop, from the NaN they leave
 ///   (a test per entry would cost ~8%).
 #[inline(always)]
-fn harmonic_chunk<P: PairLaw>(
+fn class_chunk<P: PairLaw>(
     cx: &Ctx<'_, P>,
     base: usize,
     out: &mut [DVec2],
@@ -648,12 +647,12 @@ fn harmonic_chunk<P: PairLaw>(
             let (sa, ra, ca) = prep(two[0]);
             let (sb, rb, cb) = prep(two[1]);
             let inv = (wide::f64x2::ONE / wide::f64x2::new([ra, rb]).sqrt()).to_array();
-            acc[0] += harmonic_force(sa, ra, inv[0], ca);
-            acc[1] += harmonic_force(sb, rb, inv[1], cb);
+            acc[0] += class_force(cx.law, sa, ra, inv[0], ca);
+            acc[1] += class_force(cx.law, sb, rb, inv[1], cb);
         }
         for &e in pairs.remainder() {
             let (sep, r2, co) = prep(e);
-            acc[0] += harmonic_force(sep, r2, 1.0 / r2.sqrt(), co);
+            acc[0] += class_force(cx.law, sep, r2, 1.0 / r2.sqrt(), co);
         }
         *f_out = acc[0] + acc[1];
     }
@@ -675,9 +674,9 @@ fn harmonic_chunk<P: PairLaw>(
     }
 }
 
-/// The general loop: any pair law (`FAST`: the harmonic class table with a
+/// The general loop: any pair law (`FAST`: the class table with a
 /// branch on contact), and with `SUMS` the pair sums. Partial sums as in
-/// [`harmonic_chunk`], so that both give the same force bits.
+/// [`class_chunk`], so that both give the same force bits.
 #[inline(always)]
 fn general_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
     cx: &Ctx<'_, P>,
@@ -713,7 +712,7 @@ fn general_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
                 if r2 < co.rc2 {
                     let (f, r) = if r2 > 0.0 {
                         let r = r2.sqrt();
-                        (sep * (co.k_over_d * (1.0 / r - co.inv_d)), r)
+                        (sep * cx.law.force_over_r(r2, 1.0 / r, co.d_ij, &co.law), r)
                     } else {
                         (coincident_force(cx, i, j, co.d_ij), 0.0)
                     };
@@ -745,12 +744,12 @@ fn general_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
     }
 }
 
-/// The harmonic force on `i` of a listed pair at separation `sep`
-/// (`r2 = |sep|^2`, `inv_r = 1/r`): `F_ij = (k_e/d_ij) (1/r - 1/d_ij) r_ij`
-/// for `r < d_ij`, else 0, as a select (no branch).
+/// The force on `i` of a listed pair at separation `sep` (`r2 = |sep|^2`,
+/// `inv_r = 1/r`): `(F(r)/r) r_ij` inside the cutoff, else 0, as a select
+/// (no branch; the law's value beyond the cutoff is discarded).
 #[inline(always)]
-fn harmonic_force(sep: DVec2, r2: f64, inv_r: f64, co: &Coef) -> DVec2 {
-    let m = co.k_over_d * (inv_r - co.inv_d);
+fn class_force<P: PairLaw>(law: &P, sep: DVec2, r2: f64, inv_r: f64, co: &Coef) -> DVec2 {
+    let m = law.force_over_r(r2, inv_r, co.d_ij, &co.law);
     sep * if r2 < co.rc2 { m } else { 0.0 }
 }
 
@@ -774,7 +773,7 @@ fn coincident_sum<P: PairLaw>(
         acc[k & 1] += if r2 == 0.0 {
             coincident_force(cx, i, j, co.d_ij)
         } else {
-            harmonic_force(sep, r2, 1.0 / r2.sqrt(), co)
+            class_force(cx.law, sep, r2, 1.0 / r2.sqrt(), co)
         };
     }
     acc
