@@ -58,7 +58,7 @@ pub use protocol::{
 };
 pub use report::{
     ELL_MAX_OVER_L, ErrorSource, FitReport, FitStatus, IllDetermination, IllReason,
-    MAX_RELATIVE_ERROR, MAX_XI_OVER_ELL, MIN_B_OVER_A, SINGULAR_RCOND,
+    MAX_RELATIVE_ERROR, MAX_XI_OVER_ELL, MIN_B_OVER_A, ParamName, SINGULAR_RCOND,
 };
 pub use stats::{
     MIN_POINTS_FOR_TAU, integrated_autocorrelation_time, jackknife_error, jackknife_params,

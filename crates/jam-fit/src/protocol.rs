@@ -14,7 +14,8 @@ pub const EXP1_CUTOFF_OF_L: f64 = 0.25;
 pub const MINIMUM_SIGNIFICANCE: f64 = 5.0;
 
 /// How the upper end of the exp1 range was chosen.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "rule")]
 pub enum Exp1Cutoff {
     /// `g` has an interior minimum at `x_min`; the range ends at `0.8 x_min`.
     BelowMinimum {

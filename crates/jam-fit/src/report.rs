@@ -1,7 +1,26 @@
 //! The fit report and the typed verdict on how well a fit is determined.
 
+use serde::{Deserialize, Deserializer, Serialize};
+
 use crate::error::FitError;
 use crate::params::{Exp1Params, Exp2Params, FitParams, PowerParams};
+
+/// A parameter name, one of the models' [`FitParams::NAMES`] (an alias,
+/// so that serde reads it through [`parameter_name`] instead of borrowing
+/// from the input).
+pub type ParamName = &'static str;
+
+/// Read a parameter name back as the `&'static str` of the model that
+/// names it (any of [`FitParams::NAMES`]); another name is an error.
+fn parameter_name<'de, D: Deserializer<'de>>(d: D) -> Result<ParamName, D::Error> {
+    let name = String::deserialize(d)?;
+    [Exp2Params::NAMES, Exp1Params::NAMES, PowerParams::NAMES]
+        .iter()
+        .flat_map(|names| names.iter())
+        .find(|n| **n == name)
+        .copied()
+        .ok_or_else(|| serde::de::Error::custom(format!("unknown fit parameter {name:?}")))
+}
 
 /// exp2 is ill-determined when `ell > ELL_MAX_OVER_L * L` (docs/analysis.md, "Fit models").
 pub const ELL_MAX_OVER_L: f64 = 0.4;
@@ -17,7 +36,8 @@ pub const MAX_RELATIVE_ERROR: f64 = 0.5;
 pub const SINGULAR_RCOND: f64 = 1e-10;
 
 /// Where the standard errors in [`FitReport::stderr`] come from.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "source", rename_all = "snake_case")]
 pub enum ErrorSource {
     /// Square roots of the diagonal of the least-squares covariance
     /// `(J^T W J)^{-1}`, scaled by `chi^2/dof` when no sigmas were given
@@ -38,7 +58,11 @@ pub enum ErrorSource {
 }
 
 /// Why a fit is ill-determined.
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// In JSON (summary.json, fit.json) a reason is an object tagged by its
+/// name, e.g. `{"reason": "SmallBOverA", "ratio": 0.004}`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "reason")]
 pub enum IllReason {
     /// exp2: `ell > 0.4 L`: the long decay is comparable to the half box and
     /// cannot be told from its periodic image or a constant.
@@ -63,7 +87,8 @@ pub enum IllReason {
     /// `xi` in exp1).
     LargeRelativeError {
         /// Parameter name (`"ell"` or `"xi"`).
-        param: &'static str,
+        #[serde(deserialize_with = "parameter_name")]
+        param: ParamName,
         /// `stderr / value`.
         relative_error: f64,
     },
@@ -81,7 +106,8 @@ pub enum IllReason {
     /// from the start-value scan).
     AmplitudeAtBound {
         /// Parameter name (`"a"` or `"b"`).
-        param: &'static str,
+        #[serde(deserialize_with = "parameter_name")]
+        param: ParamName,
         /// The (negative) value of the unconstrained optimum.
         unconstrained: f64,
     },
@@ -91,7 +117,8 @@ pub enum IllReason {
     /// supported by the data.
     TermNotSignificant {
         /// Amplitude of the term (`"b"`).
-        param: &'static str,
+        #[serde(deserialize_with = "parameter_name")]
+        param: ParamName,
         /// chi^2 without the term minus chi^2 with it, over the error variance.
         delta_chi2: f64,
     },
@@ -101,7 +128,8 @@ pub enum IllReason {
     /// times the quadratic prediction (4), with `ratio` outside `[1/2, 2]`.
     NonQuadraticChi2 {
         /// Parameter name.
-        param: &'static str,
+        #[serde(deserialize_with = "parameter_name")]
+        param: ParamName,
         /// Actual / predicted rise of chi^2 (the one furthest from 1).
         ratio: f64,
     },
@@ -131,12 +159,27 @@ impl IllReason {
 }
 
 /// The verdict on a fit.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// In JSON the list of its reasons: `[]` for [`FitStatus::Ok`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(into = "Vec<IllReason>", from = "Vec<IllReason>")]
 pub enum FitStatus {
     /// The parameters are determined by the data.
     Ok,
     /// The fit ran but is not to be trusted, for the reasons listed (never empty).
     IllDetermined(Vec<IllReason>),
+}
+
+impl From<FitStatus> for Vec<IllReason> {
+    fn from(s: FitStatus) -> Self {
+        s.reasons().to_vec()
+    }
+}
+
+impl From<Vec<IllReason>> for FitStatus {
+    fn from(r: Vec<IllReason>) -> Self {
+        FitStatus::from_reasons(r)
+    }
 }
 
 impl FitStatus {

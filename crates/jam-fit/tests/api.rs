@@ -113,3 +113,34 @@ fn autocorrelation_time_of_known_sequences() {
     );
     assert_eq!(integrated_autocorrelation_time(&white[..19]), None);
 }
+
+/// The verdicts are typed in JSON: a status is the list of its reasons,
+/// each tagged by name, and reads back to the same value; a parameter name
+/// that no model has is refused.
+#[test]
+fn verdicts_round_trip_through_json_as_tagged_reasons() {
+    use jam_fit::{FitStatus, IllReason};
+    let status = FitStatus::IllDetermined(vec![
+        IllReason::SmallBOverA { ratio: 0.004 },
+        IllReason::NonQuadraticChi2 {
+            param: "b",
+            ratio: 0.31,
+        },
+        IllReason::SingularJacobian,
+    ]);
+    let text = serde_json::to_string(&status).unwrap();
+    assert_eq!(
+        text,
+        r#"[{"reason":"SmallBOverA","ratio":0.004},{"reason":"NonQuadraticChi2","param":"b","ratio":0.31},{"reason":"SingularJacobian"}]"#
+    );
+    let back: FitStatus = serde_json::from_str(&text).unwrap();
+    assert_eq!(back, status);
+    assert_eq!(serde_json::to_string(&FitStatus::Ok).unwrap(), "[]");
+    assert_eq!(
+        serde_json::from_str::<FitStatus>("[]").unwrap(),
+        FitStatus::Ok
+    );
+    let unknown = r#"[{"reason":"NonQuadraticChi2","param":"zeta","ratio":0.3}]"#;
+    let err = serde_json::from_str::<FitStatus>(unknown).unwrap_err();
+    assert!(err.to_string().contains("unknown fit parameter"), "{err}");
+}

@@ -6,12 +6,14 @@
 //! steady state, and time averages with honest error bars by blocking.
 
 pub mod blocking;
+pub mod error;
 pub mod rattlers;
 pub mod sampler;
 pub mod statics;
 pub mod transport;
 
-pub use blocking::{BlockingEstimate, StatsError, block_average};
+pub use blocking::{BlockingEstimate, block_average};
+pub use error::StatsError;
 pub use rattlers::{RattlerAnalysis, remove_rattlers};
 pub use sampler::{Sample, StaticsSampler, StaticsSummary, steps_per_sample};
 pub use statics::{STATICS_REQUEST, Statics};

@@ -18,12 +18,12 @@
 //! assert_eq!(r.n_rattlers, 1);
 //! assert_eq!(r.contacts_remaining, 6);
 //! assert_eq!(r.z_nr, 3.0); // 2 * 6 / 4
-//! # Ok::<(), jam_observables::blocking::StatsError>(())
+//! # Ok::<(), jam_observables::StatsError>(())
 //! ```
 
 use std::collections::VecDeque;
 
-use crate::blocking::StatsError;
+use crate::error::StatsError;
 
 /// Fewest contacts (among non-rattlers) a non-rattler disk has in 2D.
 pub const MIN_CONTACTS: usize = 3;

@@ -2,7 +2,7 @@
 
 use jam_core::{PairSums, Request};
 
-use crate::blocking::StatsError;
+use crate::error::StatsError;
 use crate::rattlers::remove_rattlers;
 
 /// The force-evaluation request that [`Statics::from_sums`] needs.

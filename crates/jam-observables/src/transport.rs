@@ -13,10 +13,10 @@
 //! let p = block_average(&pressure)?.measurement();
 //! let eta_p = transport_coefficient(p, 1.0e-5)?;
 //! println!("eta_p = {} +/- {}", eta_p.value, eta_p.error);
-//! # Ok::<(), jam_observables::blocking::StatsError>(())
+//! # Ok::<(), jam_observables::StatsError>(())
 //! ```
 
-use crate::blocking::StatsError;
+use crate::error::StatsError;
 
 /// A value with its one-standard-deviation error bar.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -64,7 +64,7 @@ impl From<&crate::blocking::BlockingEstimate> for Measurement {
 /// assert!((eta.value - 3.0).abs() < 1e-12);
 /// assert!((eta.error - 0.2).abs() < 1e-12);
 /// assert!(transport_coefficient(Measurement::new(1.0, 0.1), 0.0).is_err());
-/// # Ok::<(), jam_observables::blocking::StatsError>(())
+/// # Ok::<(), jam_observables::StatsError>(())
 /// ```
 pub fn transport_coefficient(
     stress: Measurement,
@@ -112,7 +112,7 @@ pub fn transport_coefficient(
 /// let r = ratio(Measurement::new(10.0, 1.0), Measurement::new(2.0, 0.1), 0.0)?;
 /// assert!((r.value - 5.0).abs() < 1e-12);
 /// assert!((r.error - 5.0 * 0.0125_f64.sqrt()).abs() < 1e-12);
-/// # Ok::<(), jam_observables::blocking::StatsError>(())
+/// # Ok::<(), jam_observables::StatsError>(())
 /// ```
 pub fn ratio(a: Measurement, b: Measurement, covariance: f64) -> Result<Measurement, StatsError> {
     check_finite(&a, "numerator value", "numerator error")?;
