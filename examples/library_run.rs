@@ -1,10 +1,37 @@
-//! A sampled, checkpointed, resumable run from the library (`jam::run`),
-//! interrupted and resumed, then its summary read: what `jam run` does,
-//! without the binary.
+//! A research code's run, in under 30 lines of code: a custom pair law
+//! (Hertzian contacts), a custom observable (the mean nonaffine speed
+//! `<|F_i|>/k_d`, docs/model.md "Observables") sampled beside the statics,
+//! checkpoints, a stop and a bit-exact resume, and the typed summary.
 //!
 //!     cargo run --release --example library_run
 
-use jam::run::{RunConfig, RunError, RunOptions, resume, start};
+use jam::core::PairLaw;
+use jam::integrate::{Frame, ObserverError};
+use jam::run::{Observable, Run, RunConfig, RunError};
+
+#[derive(Clone)]
+struct Hertz;
+impl PairLaw for Hertz {
+    fn cutoff(&self, d: f64) -> f64 {
+        d
+    }
+    fn force(&self, r: f64, d: f64) -> f64 {
+        (1.0 - r / d).powf(1.5) / d
+    }
+    fn energy(&self, r: f64, d: f64) -> f64 {
+        0.4 * (1.0 - r / d).powf(2.5)
+    }
+}
+
+struct MeanNonaffineSpeed;
+impl Observable for MeanNonaffineSpeed {
+    fn name(&self) -> &str {
+        "mean_nonaffine_speed"
+    }
+    fn measure(&mut self, f: &Frame<'_>) -> Result<f64, ObserverError> {
+        Ok(f.forces.iter().map(|x| x.length()).sum::<f64>() / (f.k_d * f.forces.len() as f64))
+    }
+}
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dir = std::env::temp_dir().join(format!("jam-library-run-{}", std::process::id()));
@@ -14,22 +41,26 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         transient: 0.5,
         ..RunConfig::default()
     };
-    let mut opts = RunOptions {
-        out: dir.clone(),
-        quiet: true,
-        stop_after: Some(2000), // as a SIGTERM would: a checkpoint, then stop
+    let run = || {
+        Run::new(config.clone(), &dir)
+            .with_law(Hertz)
+            .observe(MeanNonaffineSpeed)
     };
-    match start(config, &opts) {
+    let mut first = run();
+    first.options.stop_after = Some(2000); // as a SIGTERM would: a checkpoint, then stop
+    match first.start_or_resume() {
         Err(RunError::Stopped { step, .. }) => println!("stopped at step {step}"),
         other => return Err(format!("expected a stop, got {other:?}").into()),
     }
-    opts.stop_after = None;
-    let summary = resume(&opts)?; // bit for bit the uninterrupted run
-    println!("p = {} +- {}", summary["p"]["mean"], summary["p"]["error"]);
+    let summary = run().start_or_resume()?; // bit for bit the uninterrupted run
+    println!("p = {:?} +- {:?}", summary.p.mean, summary.p.error);
     println!(
-        "xi = {} +- {} ({})",
-        summary["fit"]["xi"], summary["fit"]["xi_error"], summary["fit"]["model"]
+        "<|dv|> = {:?}",
+        summary.observables["mean_nonaffine_speed"].mean
     );
-    std::fs::remove_dir_all(&dir)?;
-    Ok(())
+    println!(
+        "xi = {:?} +- {:?} ({:?})",
+        summary.fit.xi, summary.fit.xi_error, summary.fit.model
+    );
+    Ok(std::fs::remove_dir_all(&dir)?)
 }

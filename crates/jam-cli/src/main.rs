@@ -5,6 +5,7 @@
 
 mod analyze;
 mod bench;
+mod control;
 mod fitcmd;
 
 use jam_run::{RunConfig, run, sweep};
@@ -76,7 +77,7 @@ struct Physics {
     corr_every: f64,
     /// Strain between window frames (C_rot, C_div); each costs ~85 Heun
     /// steps at N = 4096, so the default keeps that to ~17 % at 1e-3.
-    #[arg(long, default_value_t = run::DEFAULT_WINDOW_EVERY)]
+    #[arg(long, default_value_t = jam_run::DEFAULT_WINDOW_EVERY)]
     window_every: f64,
     /// Strain between frames written to frames.xyz (0: none).
     #[arg(long, default_value_t = RunConfig::default().frames_every)]
@@ -224,8 +225,8 @@ struct BenchCli {
     save: Option<PathBuf>,
 }
 
-fn config(p: &Physics, phi: f64, rate: f64) -> run::RunConfig {
-    run::RunConfig {
+fn config(p: &Physics, phi: f64, rate: f64) -> RunConfig {
+    RunConfig {
         n: p.n,
         phi,
         ratio: p.ratio,
@@ -292,29 +293,28 @@ fn main() -> ExitCode {
                     .unwrap_or(0);
                 PathBuf::from(format!("runs/run-{t}"))
             });
-            let opts = run::RunOptions {
-                out: out.clone(),
-                quiet: a.physics.quiet,
-                stop_after: a.stop_after,
-            };
             let cfg = config(&a.physics, a.phi, a.rate);
-            with_threads(a.physics.threads, || {
-                if a.resume.is_some() {
-                    run::resume(&opts)
-                } else {
-                    run::start(cfg, &opts)
-                }
-                .map_err(|e| e.to_string())
+            control::run_options(out.clone(), a.physics.quiet, a.stop_after).and_then(|opts| {
+                with_threads(a.physics.threads, || {
+                    if a.resume.is_some() {
+                        run::resume(&opts)
+                    } else {
+                        run::start(cfg, &opts)
+                    }
+                    .map_err(|e| e.to_string())
+                })
+                .and_then(|s| serde_json::to_value(&s).map_err(|e| e.to_string()))
+                .map(|s| format!("{}\nresults in {}", pretty(&s), out.display()))
             })
-            .map(|s| format!("{}\nresults in {}", pretty(&s), out.display()))
         }
         Command::Sweep(a) => {
             let cfg = config(&a.physics, a.phis[0], a.rates[0]);
-            with_threads(a.physics.threads, || {
-                sweep::sweep(&cfg, &a.phis, &a.rates, &a.out, a.physics.quiet)
-                    .map_err(|e| e.to_string())
+            control::run_options(a.out.clone(), a.physics.quiet, None).and_then(|opts| {
+                with_threads(a.physics.threads, || {
+                    sweep::sweep(&cfg, &a.phis, &a.rates, &opts).map_err(|e| e.to_string())
+                })
+                .map(|s| format!("{}\nresults in {}", pretty(&s), a.out.display()))
             })
-            .map(|s| format!("{}\nresults in {}", pretty(&s), a.out.display()))
         }
         Command::Analyze(a) => analyze::analyze(&analyze::AnalyzeArgs {
             files: a.files,

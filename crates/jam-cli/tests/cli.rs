@@ -323,7 +323,9 @@ fn fit_reads_the_runs_corr_csv() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(v["params"]["xi"].as_f64().unwrap() > 0.0);
     assert!(v["stderr"]["A"].is_number() || v["stderr"]["A"].is_null());
-    assert!(v["status"].is_string());
+    // The verdict is typed: a list of reasons, each tagged by name.
+    let status = v["status"].as_array().unwrap();
+    assert!(status.iter().all(|r| r["reason"].is_string()), "{status:?}");
 }
 
 fn fails(args: &[&str], code: i32, needle: &str) {
@@ -1238,12 +1240,10 @@ fn a_non_quadratic_exp2_with_a_wide_jackknife_interval_falls_back() {
     let fit = json(&dir.join("fit.json"));
     assert_eq!(fit["model"], "exp2", "the protocol itself kept exp2");
     assert_eq!(fit["non_quadratic"], true);
-    let status = fit["exp2"]["status"].as_str().unwrap();
+    let status = fit["exp2"]["status"].as_array().unwrap();
     assert!(
-        status
-            .split("; ")
-            .all(|r| r.starts_with("NonQuadraticChi2")),
-        "{status}"
+        !status.is_empty() && status.iter().all(|r| r["reason"] == "NonQuadraticChi2"),
+        "{status:?}"
     );
     let s = json(&dir.join("summary.json"));
     assert_eq!(s["fit"]["model"], "exp1");

@@ -6,7 +6,7 @@ use crate::error::FitError;
 use crate::params::{Exp1Params, Exp2Params, FitParams, PowerParams};
 
 /// A parameter name, one of the models' [`FitParams::NAMES`] (an alias,
-/// so that serde reads it through [`parameter_name`] instead of borrowing
+/// so that serde reads it by matching the known names instead of borrowing
 /// from the input).
 pub type ParamName = &'static str;
 

@@ -35,7 +35,6 @@
 //! # Ok::<(), jam_observables::StatsError>(())
 //! ```
 
-
 pub use crate::error::StatsError;
 use crate::transport::Measurement;
 
@@ -55,7 +54,6 @@ pub const PLATEAU_BLOCKS_PER_TAU: f64 = 8.0;
 /// Without a plateau the reported error comes from the largest level with at
 /// least this many blocks.
 pub const MIN_FALLBACK_BLOCKS: usize = 4;
-
 
 /// One level of the blocking transformation.
 #[derive(Debug, Clone, PartialEq)]

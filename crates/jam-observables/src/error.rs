@@ -3,7 +3,7 @@
 
 use thiserror::Error;
 
-/// Errors from the statistics in this crate ([`block_average`],
+/// Errors from the statistics in this crate ([`block_average`](crate::block_average),
 /// [`crate::transport`], [`crate::rattlers`]).
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum StatsError {

@@ -2,43 +2,164 @@
 
 use jam_corr::{LineAccumulator, LineCorrelations};
 use jam_fit::{
-    Exp1Params, Exp2Params, FitReport, MAX_RELATIVE_ERROR, ModelChoice, Protocol, ProtocolOutcome,
-    exp1_model, exp2_model, fit_exp1, fit_exp2, fit_protocol_with, jackknife_error,
-    shifted_fit_counts, start_systematic,
+    Exp1Params, Exp2Params, FitReport, FitStatus, MAX_RELATIVE_ERROR, ModelChoice, Protocol,
+    ProtocolOutcome, exp1_model, exp2_model, fit_exp1, fit_exp2, fit_protocol_with,
+    jackknife_error, shifted_fit_counts, start_systematic,
 };
+use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
 /// The fit of one run: JSON for `fit.json` and the summary entries.
 pub struct RunFit {
     /// Everything, for `fit.json`.
     pub json: Value,
-    /// The entries of `summary.json`'s `fit`.
-    pub summary: Value,
+    /// `summary.json`'s `fit`.
+    pub summary: FitSummary,
 }
 
-/// The fitted curve at `x` from a run summary's `fit` entry (exp2 or exp1),
-/// for plotting; `None` without a fit.
-pub fn curve(fit: &Value, x: &[f64], l: f64) -> Option<Vec<(f64, f64)>> {
-    let g = |k: &str| fit.get(k).and_then(Value::as_f64);
-    match fit.get("model").and_then(Value::as_str)? {
-        "exp2" => {
+/// The model a run's `g(x)` was fitted with (docs/analysis.md, "Fit models").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FitModel {
+    /// `A e^(-x/xi) - B e^(-x/ell)` with its periodic images.
+    Exp2,
+    /// `A e^(-x/xi) - Bbar` with its periodic image.
+    Exp1,
+}
+
+/// Why an exp2 kept despite a non-quadratic chi^2 was replaced by exp1: the
+/// jackknife relative error of `ell` against the limit.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct JackknifeRejection {
+    /// Jackknife error of `ell` over `ell` (`None`: not computable).
+    pub ell_jackknife_relative_error: Option<f64>,
+    /// [`MAX_RELATIVE_ERROR`].
+    pub limit: f64,
+}
+
+/// `summary.json`'s `fit`: the protocol's result for the pooled `g(x)` with
+/// jackknife errors over blocks of frames (`*_error`) and the systematic
+/// error of the fit start (`*_systematic`: the largest change with the start
+/// moved by -50 % and +50 %; docs/analysis.md, "The fit range and its
+/// systematic error"). Lengths in units of the small diameter. A value that
+/// does not apply to the model (or could not be computed) is `None`
+/// (`null`); without a fit, `model` is `None` and `error_message` says why.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct FitSummary {
+    /// The model used.
+    pub model: Option<FitModel>,
+    /// The verdict on the fit used (a list of typed reasons, empty when ok).
+    pub status: Option<FitStatus>,
+    /// exp1 only: the verdict on the rejected exp2.
+    #[serde(default)]
+    pub exp2_status: Option<FitStatus>,
+    /// exp2 only: kept although its chi^2 is not quadratic (use the jackknife errors).
+    #[serde(default)]
+    pub non_quadratic: Option<bool>,
+    /// Amplitude `A`.
+    #[serde(rename = "A")]
+    pub a: Option<f64>,
+    /// Its jackknife error.
+    #[serde(rename = "A_error")]
+    pub a_error: Option<f64>,
+    /// Decay length `xi`.
+    pub xi: Option<f64>,
+    /// Its jackknife error.
+    pub xi_error: Option<f64>,
+    /// Its start systematic.
+    pub xi_systematic: Option<f64>,
+    /// exp2: amplitude `B` of the negative term.
+    #[serde(rename = "B")]
+    pub b: Option<f64>,
+    /// Its jackknife error.
+    #[serde(rename = "B_error", default)]
+    pub b_error: Option<f64>,
+    /// exp2: the second length `ell`.
+    pub ell: Option<f64>,
+    /// Its jackknife error.
+    #[serde(default)]
+    pub ell_error: Option<f64>,
+    /// Its start systematic.
+    #[serde(default)]
+    pub ell_systematic: Option<f64>,
+    /// exp2: `B/A`.
+    #[serde(rename = "B_over_A")]
+    pub b_over_a: Option<f64>,
+    /// Its jackknife error.
+    #[serde(rename = "B_over_A_error", default)]
+    pub b_over_a_error: Option<f64>,
+    /// Its start systematic.
+    #[serde(rename = "B_over_A_systematic", default)]
+    pub b_over_a_systematic: Option<f64>,
+    /// exp1: the constant `Bbar`.
+    #[serde(rename = "Bbar", default)]
+    pub b_bar: Option<f64>,
+    /// Its jackknife error.
+    #[serde(rename = "Bbar_error", default)]
+    pub b_bar_error: Option<f64>,
+    /// `xi` from the low and the high start (for power laws that move
+    /// every rate's start together).
+    #[serde(default)]
+    pub xi_shifted: Vec<Option<f64>>,
+    /// exp2: `ell` from the low and the high start.
+    #[serde(default)]
+    pub ell_shifted: Vec<Option<f64>>,
+    /// exp2: `B/A` from the low and the high start.
+    #[serde(rename = "B_over_A_shifted", default)]
+    pub b_over_a_shifted: Vec<Option<f64>>,
+    /// exp1: set when exp2 was rejected by its jackknife error.
+    #[serde(default)]
+    pub exp2_rejected_by_jackknife: Option<JackknifeRejection>,
+    /// Where `*_error` comes from.
+    #[serde(default)]
+    pub error_source: Option<String>,
+    /// Where `*_systematic` comes from.
+    #[serde(default)]
+    pub systematic_source: Option<String>,
+    /// Jackknife blocks used.
+    #[serde(default)]
+    pub jackknife_blocks: Option<usize>,
+    /// The fitted range `[start, end]`.
+    #[serde(default)]
+    pub range: Option<[f64; 2]>,
+    /// exp2: whether the start rule converged (else the fixed start).
+    #[serde(default)]
+    pub start_converged: Option<bool>,
+    /// Beside an exp2: the paper's exp1 comparison `xi`.
+    #[serde(default)]
+    pub xi_exp1: Option<f64>,
+    /// Its jackknife error.
+    #[serde(default)]
+    pub xi_exp1_error: Option<f64>,
+    /// Its range.
+    #[serde(default)]
+    pub exp1_range: Option<[f64; 2]>,
+    /// Why there is no fit.
+    #[serde(default)]
+    pub error_message: Option<String>,
+}
+
+/// The fitted curve at `x` from a run's fit (exp2 or exp1), for plotting;
+/// `None` without a fit.
+pub fn curve(fit: &FitSummary, x: &[f64], l: f64) -> Option<Vec<(f64, f64)>> {
+    match fit.model? {
+        FitModel::Exp2 => {
             let p = Exp2Params {
-                a: g("A")?,
-                xi: g("xi")?,
-                b: g("B")?,
-                ell: g("ell")?,
+                a: fit.a?,
+                xi: fit.xi?,
+                b: fit.b?,
+                ell: fit.ell?,
             };
             Some(x.iter().map(|&x| (x, exp2_model(x, &p, l))).collect())
         }
-        "exp1" => {
+        FitModel::Exp1 => {
             let p = Exp1Params {
-                a: g("A")?,
-                xi: g("xi")?,
-                b_bar: g("Bbar")?,
+                a: fit.a?,
+                xi: fit.xi?,
+                b_bar: fit.b_bar?,
             };
             Some(x.iter().map(|&x| (x, exp1_model(x, &p, l))).collect())
         }
-        _ => None,
     }
 }
 
@@ -79,24 +200,14 @@ fn report_json<P: jam_fit::FitParams>(r: &FitReport<P>) -> Value {
         "range": [r.range.0, r.range.1],
         "iterations": r.iterations,
         "converged": r.converged,
-        "error_source": format!("{:?}", r.error_source),
+        "error_source": serde_json::to_value(r.error_source).unwrap_or(Value::Null),
         "residual_autocorrelation_time": r.residual_autocorrelation_time,
     })
 }
 
-/// `"ok"` or the reasons the fit is ill-determined.
-pub fn status_json(s: &jam_fit::FitStatus) -> Value {
-    if s.is_ok() {
-        json!("ok")
-    } else {
-        json!(
-            s.reasons()
-                .iter()
-                .map(|r| format!("{r:?}"))
-                .collect::<Vec<_>>()
-                .join("; ")
-        )
-    }
+/// The verdict as JSON: the list of its typed reasons (`[]`: ok).
+pub fn status_json(s: &FitStatus) -> Value {
+    serde_json::to_value(s).unwrap_or(Value::Null)
 }
 
 /// JSON of a protocol outcome (for `jam fit --model auto` and runs).
@@ -106,8 +217,8 @@ pub fn outcome_json(o: &ProtocolOutcome) -> Value {
         ModelChoice::Exp1 { reasons, cutoff } => (
             "exp1",
             json!({
-                "exp2_rejected_because": reasons.iter().map(|r| format!("{r:?}")).collect::<Vec<_>>(),
-                "exp1_range": format!("{cutoff:?}"),
+                "exp2_rejected_because": status_json(&FitStatus::IllDetermined(reasons.clone())),
+                "exp1_range": serde_json::to_value(cutoff).unwrap_or(Value::Null),
             }),
         ),
     };
@@ -156,7 +267,10 @@ pub fn fit_with_jackknife(line: &LineCorrelations, blocks: &[LineAccumulator], l
             let msg = e.to_string();
             return RunFit {
                 json: json!({ "error_message": msg }),
-                summary: json!({ "model": Value::Null, "error_message": msg }),
+                summary: FitSummary {
+                    error_message: Some(msg),
+                    ..FitSummary::default()
+                },
             };
         }
     };
@@ -201,14 +315,14 @@ pub fn fit_with_jackknife(line: &LineCorrelations, blocks: &[LineAccumulator], l
     // jackknife interval instead of the covariance: the relative error of
     // ell must pass the same 50 % test (docs/analysis.md, "The fit range and
     // its systematic error"), else the protocol's exp1 is the result.
-    let mut rejected_by_jackknife: Option<Value> = None;
+    let mut rejected_by_jackknife: Option<JackknifeRejection> = None;
     if let (Chosen::Exp2(r), Some(exp1), true) = (&chosen, &outcome.exp1, outcome.non_quadratic) {
         let relative = jk_of(&samples, 3).map(|e| e / r.params.ell);
         if !relative.is_some_and(|q| q <= MAX_RELATIVE_ERROR) {
-            rejected_by_jackknife = Some(json!({
-                "ell_jackknife_relative_error": relative,
-                "limit": MAX_RELATIVE_ERROR,
-            }));
+            rejected_by_jackknife = Some(JackknifeRejection {
+                ell_jackknife_relative_error: relative,
+                limit: MAX_RELATIVE_ERROR,
+            });
             chosen = Chosen::Exp1(exp1.clone());
             samples = samples_of(&chosen);
         }
@@ -227,6 +341,21 @@ pub fn fit_with_jackknife(line: &LineCorrelations, blocks: &[LineAccumulator], l
     };
     let exp1_shifted = &outcome.exp1_shifted;
     let jk = |k: usize| jk_of(&samples, k);
+    let common = FitSummary {
+        status: Some(match &chosen {
+            Chosen::Exp2(r) => r.status.clone(),
+            Chosen::Exp1(r) => r.status.clone(),
+        }),
+        error_source: Some("jackknife over blocks of frames".into()),
+        jackknife_blocks: Some(loo.len()),
+        a: Some(match &chosen {
+            Chosen::Exp2(r) => r.params.a,
+            Chosen::Exp1(r) => r.params.a,
+        }),
+        a_error: jk(0),
+        xi_error: jk(1),
+        ..FitSummary::default()
+    };
     let summary = match &chosen {
         Chosen::Exp2(r) => {
             let p = r.params;
@@ -237,52 +366,51 @@ pub fn fit_with_jackknife(line: &LineCorrelations, blocks: &[LineAccumulator], l
             let comparison_error = (comparison_xi.len() == loo.len() && loo.len() >= 2)
                 .then(|| jackknife_error(&comparison_xi).ok())
                 .flatten();
-            let s = json!({
-                "model": "exp2",
-                "status": status_json(&r.status),
-                "non_quadratic": outcome.non_quadratic,
-                "A": p.a, "A_error": jk(0),
-                "xi": p.xi, "xi_error": jk(1), "xi_systematic": sys(|p| p.xi),
-                "B": p.b, "B_error": jk(2),
-                "ell": p.ell, "ell_error": jk(3), "ell_systematic": sys(|p| p.ell),
-                "B_over_A": p.b / p.a, "B_over_A_error": jk(4),
-                "B_over_A_systematic": sys(|p| p.b / p.a),
-                "xi_shifted": shifted(|p| p.xi),
-                "ell_shifted": shifted(|p| p.ell),
-                "B_over_A_shifted": shifted(|p| p.b / p.a),
-                "error_source": "jackknife over blocks of frames",
-                "systematic_source": "largest change with the fit start moved by -50 % and +50 %",
-                "jackknife_blocks": loo.len(),
-                "range": [r.range.0, r.range.1],
-                "start_converged": outcome.start.converged,
-                "xi_exp1": comparison.as_ref().map(|c| c.params.xi),
-                "xi_exp1_error": comparison_error,
-                "exp1_range": comparison.as_ref().map(|c| [c.range.0, c.range.1]),
-            });
-            s
+            FitSummary {
+                model: Some(FitModel::Exp2),
+                non_quadratic: Some(outcome.non_quadratic),
+                xi: Some(p.xi),
+                xi_systematic: sys(|p| p.xi),
+                b: Some(p.b),
+                b_error: jk(2),
+                ell: Some(p.ell),
+                ell_error: jk(3),
+                ell_systematic: sys(|p| p.ell),
+                b_over_a: Some(p.b / p.a),
+                b_over_a_error: jk(4),
+                b_over_a_systematic: sys(|p| p.b / p.a),
+                xi_shifted: shifted(|p| p.xi),
+                ell_shifted: shifted(|p| p.ell),
+                b_over_a_shifted: shifted(|p| p.b / p.a),
+                systematic_source: Some(
+                    "largest change with the fit start moved by -50 % and +50 %".into(),
+                ),
+                range: Some([r.range.0, r.range.1]),
+                start_converged: Some(outcome.start.converged),
+                xi_exp1: comparison.as_ref().map(|c| c.params.xi),
+                xi_exp1_error: comparison_error,
+                exp1_range: comparison.as_ref().map(|c| [c.range.0, c.range.1]),
+                ..common
+            }
         }
         Chosen::Exp1(r) => {
             let p = r.params;
-            let s = json!({
-                "model": "exp1",
-                "status": status_json(&r.status),
-                "exp2_status": status_json(&outcome.exp2.status),
-                "A": p.a, "A_error": jk(0),
-                "xi": p.xi, "xi_error": jk(1),
-                "xi_systematic": start_systematic(r, exp1_shifted, |p| p.xi),
-                "xi_shifted": shifted_values(exp1_shifted, |p| p.xi),
-                "exp2_rejected_by_jackknife": rejected_by_jackknife,
-                "Bbar": p.b_bar, "Bbar_error": jk(2),
-                "ell": Value::Null, "B": Value::Null, "B_over_A": Value::Null,
-                "error_source": "jackknife over blocks of frames",
-                "jackknife_blocks": loo.len(),
-                "range": [r.range.0, r.range.1],
-            });
-            s
+            FitSummary {
+                model: Some(FitModel::Exp1),
+                exp2_status: Some(outcome.exp2.status.clone()),
+                xi: Some(p.xi),
+                xi_systematic: start_systematic(r, exp1_shifted, |p| p.xi),
+                xi_shifted: shifted_values(exp1_shifted, |p| p.xi),
+                exp2_rejected_by_jackknife: rejected_by_jackknife,
+                b_bar: Some(p.b_bar),
+                b_bar_error: jk(2),
+                range: Some([r.range.0, r.range.1]),
+                ..common
+            }
         }
     };
     let mut full = outcome_json(&outcome);
-    full["jackknife"] = summary.clone();
+    full["jackknife"] = serde_json::to_value(&summary).unwrap_or(Value::Null);
     RunFit {
         json: full,
         summary,

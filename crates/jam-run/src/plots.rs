@@ -6,7 +6,7 @@ use std::path::Path;
 use jam_corr::{LineCorrelations, WindowCorrelations};
 use plotters::prelude::*;
 
-use crate::run::SampleRow;
+use crate::sampling::SampleRow;
 
 /// One curve: name, points, whether drawn as points (else a line).
 pub struct Series<'a> {

@@ -8,9 +8,10 @@ use jam_fit::fit_power;
 use serde_json::{Value, json};
 
 use crate::RunError;
+use crate::config::RunConfig;
 use crate::files::{read_json, write_atomic, write_json};
 use crate::plots::{Series, plot};
-use crate::run::{self, RunConfig, RunOptions};
+use crate::run::{self, RunOptions};
 
 /// Directory of one run of the sweep.
 pub fn run_dir(out: &Path, phi: f64, rate: f64) -> PathBuf {
@@ -23,6 +24,9 @@ pub fn run_dir(out: &Path, phi: f64, rate: f64) -> PathBuf {
 /// configuration, in `out/phi-PHI/rate-RATE`; then `sweep.csv`,
 /// `sweep.json` and the power-law fits against the rate.
 ///
+/// Each run gets `opts`' stop flag and progress callback, in its own
+/// directory under `opts.out`; `opts.stop_after` counts steps per run.
+///
 /// # Errors
 /// As [`run::start`]; also when a rate's directory holds a run with other
 /// parameters.
@@ -30,9 +34,9 @@ pub fn sweep(
     base: &RunConfig,
     phis: &[f64],
     rates: &[f64],
-    out: &Path,
-    quiet: bool,
+    opts: &RunOptions,
 ) -> Result<Value, RunError> {
+    let out = opts.out.as_path();
     if rates.is_empty() || phis.is_empty() {
         return Err(RunError::Failed(
             "--rates and --phis need at least one value each".into(),
@@ -47,8 +51,7 @@ pub fn sweep(
             let dir = run_dir(out, phi, rate);
             let opts = RunOptions {
                 out: dir.clone(),
-                quiet,
-                stop_after: None,
+                ..opts.clone()
             };
             let wanted = RunConfig {
                 phi,
@@ -63,18 +66,21 @@ pub fn sweep(
                 // A run.json without a checkpoint is a run killed before its
                 // first checkpoint: resume starts it over with its saved
                 // parameters (the same bits).
-                run::resume(&opts)?
+                to_value(&run::resume(&opts)?)?
             } else {
-                run::start(wanted, &opts)?
+                to_value(&run::start(wanted, &opts)?)?
             };
-            if !quiet {
-                eprintln!("phi {phi} rate {rate:e}: done ({})", dir.display());
-            }
             from = Some(dir.join("checkpoint.xyz").display().to_string());
             rows.push((phi, rate, summary));
         }
     }
     Ok(write_outputs(out, &rows)?)
+}
+
+/// A summary as JSON: the sweep tabulates summaries of this jam and those
+/// read from the directories of earlier ones alike.
+fn to_value(summary: &crate::Summary) -> Result<Value, String> {
+    serde_json::to_value(summary).map_err(|e| e.to_string())
 }
 
 /// A rate directory already holding a run (finished or not) must hold one
@@ -135,7 +141,9 @@ fn get(v: &Value, path: &[&str]) -> Option<f64> {
     cur.as_f64()
 }
 
-fn write_outputs(out: &Path, rows: &[(f64, f64, Value)]) -> Result<Value, String> {
+/// `sweep.csv`: one row per run, the means and fitted lengths with their
+/// errors and start systematics.
+fn write_table(out: &Path, rows: &[(f64, f64, Value)]) -> Result<(), String> {
     let cols: [(&str, &[&str]); 17] = [
         ("E", &["E", "mean"]),
         ("E_err", &["E", "error"]),
@@ -175,109 +183,150 @@ fn write_outputs(out: &Path, rows: &[(f64, f64, Value)]) -> Result<Value, String
         csv.push('\n');
     }
     write_atomic(&out.join("sweep.csv"), |w| w.write_all(csv.as_bytes()))?;
+    Ok(())
+}
+
+/// One power law to fit: `name` with value and error at the summary paths
+/// `val`, `err`, against `"rate"` (|rate|) or `"xi"`.
+struct PowerLaw {
+    name: &'static str,
+    val: [&'static str; 2],
+    err: [&'static str; 2],
+    against: &'static str,
+}
+
+const POWER_LAWS: [PowerLaw; 5] = [
+    PowerLaw {
+        name: "xi",
+        val: ["fit", "xi"],
+        err: ["fit", "xi_error"],
+        against: "rate",
+    },
+    PowerLaw {
+        name: "ell",
+        val: ["fit", "ell"],
+        err: ["fit", "ell_error"],
+        against: "rate",
+    },
+    PowerLaw {
+        name: "B_over_A",
+        val: ["fit", "B_over_A"],
+        err: ["fit", "B_over_A_error"],
+        against: "rate",
+    },
+    PowerLaw {
+        name: "p_over_rate",
+        val: ["p_over_rate", "mean"],
+        err: ["p_over_rate", "error"],
+        against: "rate",
+    },
+    PowerLaw {
+        name: "p_over_rate",
+        val: ["p_over_rate", "mean"],
+        err: ["p_over_rate", "error"],
+        against: "xi",
+    },
+];
+
+fn write_outputs(out: &Path, rows: &[(f64, f64, Value)]) -> Result<Value, String> {
+    write_table(out, rows)?;
     // Power laws per phi: quantity against |rate| (and p/rate against xi).
     let mut fits = Vec::new();
     let mut phis: Vec<f64> = rows.iter().map(|r| r.0).collect();
     phis.dedup();
     for &phi in &phis {
         let sel: Vec<&(f64, f64, Value)> = rows.iter().filter(|r| r.0 == phi).collect();
-        for (name, val, err, against) in [
-            ("xi", ["fit", "xi"], ["fit", "xi_error"], "rate"),
-            ("ell", ["fit", "ell"], ["fit", "ell_error"], "rate"),
-            (
-                "B_over_A",
-                ["fit", "B_over_A"],
-                ["fit", "B_over_A_error"],
-                "rate",
-            ),
-            (
-                "p_over_rate",
-                ["p_over_rate", "mean"],
-                ["p_over_rate", "error"],
-                "rate",
-            ),
-            (
-                "p_over_rate",
-                ["p_over_rate", "mean"],
-                ["p_over_rate", "error"],
-                "xi",
-            ),
-        ] {
-            // (x, y, error of y, the run's summary), in increasing x.
-            let mut pts: Vec<(f64, f64, f64, &Value)> = Vec::new();
-            for (_, rate, v) in &sel {
-                let xv = if against == "rate" {
-                    Some(rate.abs())
-                } else {
-                    get(v, &["fit", "xi"])
-                };
-                if let (Some(xv), Some(yv)) = (xv, get(v, &val)) {
-                    pts.push((xv, yv, get(v, &err).unwrap_or(f64::NAN), v));
-                }
-            }
-            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let x: Vec<f64> = pts.iter().map(|p| p.0).collect();
-            let y: Vec<f64> = pts.iter().map(|p| p.1).collect();
-            let s: Vec<f64> = pts.iter().map(|p| p.2).collect();
-            let sig = if s.iter().all(|e| e.is_finite() && *e > 0.0) {
-                Some(&s[..])
-            } else {
-                None
-            };
-            let entry = match fit_power(&x, &y, sig) {
-                Ok(r) => {
-                    // The start's systematic: the same power law through the
-                    // values fitted from the low (then the high) start at
-                    // every rate, since the protocol moves every start together.
-                    let shifted = format!("{name}_shifted");
-                    let exponent_from_side = |side: usize| -> Option<f64> {
-                        let ys: Option<Vec<f64>> = pts
-                            .iter()
-                            .map(|p| p.3["fit"].get(shifted.as_str())?.get(side)?.as_f64())
-                            .collect();
-                        Some(fit_power(&x, &ys?, sig).ok()?.params.a)
-                    };
-                    let systematic = (against == "rate" && val[0] == "fit")
-                        .then(|| {
-                            let lo = exponent_from_side(0)?;
-                            let hi = exponent_from_side(1)?;
-                            Some((lo - r.params.a).abs().max((hi - r.params.a).abs()))
-                        })
-                        .flatten();
-                    json!({"phi": phi, "quantity": name, "against": against, "exponent": r.params.a, "exponent_error": r.stderr.a, "exponent_systematic": systematic, "prefactor": r.params.c, "points": x.len(), "chi2_per_dof": r.chi2_per_dof})
-                }
-                Err(e) => {
-                    json!({"phi": phi, "quantity": name, "against": against, "error_message": e.to_string(), "points": x.len()})
-                }
-            };
-            if entry.get("exponent").is_some() {
-                let a = entry["exponent"].as_f64().unwrap_or(0.0);
-                let c = entry["prefactor"].as_f64().unwrap_or(1.0);
-                let path = out.join(format!("{name}-vs-{against}-phi-{phi}.svg"));
-                plot(
-                    &path,
-                    &format!("{name} against {against} (phi {phi}), exponent {a:.3}"),
-                    against,
-                    name,
-                    &[
-                        Series {
-                            name,
-                            points: x.iter().copied().zip(y.iter().copied()).collect(),
-                            markers: true,
-                        },
-                        Series {
-                            name: "power-law fit",
-                            points: x.iter().map(|&xv| (xv, c * xv.powf(a))).collect(),
-                            markers: false,
-                        },
-                    ],
-                    true,
-                )?;
-            }
-            fits.push(entry);
+        for law in &POWER_LAWS {
+            fits.push(power_law(out, phi, &sel, law)?);
         }
     }
     let result = json!({ "runs": rows.iter().map(|(phi, rate, s)| json!({"phi": phi, "rate": rate, "summary": s})).collect::<Vec<_>>(), "power_laws": fits });
     write_json(&out.join("sweep.json"), &result)?;
     Ok(json!({ "power_laws": result["power_laws"].clone() }))
+}
+
+/// Fit one power law over the runs `sel` of one `phi`, with the start's
+/// systematic on its exponent, and plot it.
+fn power_law(
+    out: &Path,
+    phi: f64,
+    sel: &[&(f64, f64, Value)],
+    law: &PowerLaw,
+) -> Result<Value, String> {
+    let PowerLaw {
+        name,
+        val,
+        err,
+        against,
+    } = *law;
+    // (x, y, error of y, the run's summary), in increasing x.
+    let mut pts: Vec<(f64, f64, f64, &Value)> = Vec::new();
+    for (_, rate, v) in sel {
+        let xv = if against == "rate" {
+            Some(rate.abs())
+        } else {
+            get(v, &["fit", "xi"])
+        };
+        if let (Some(xv), Some(yv)) = (xv, get(v, &val)) {
+            pts.push((xv, yv, get(v, &err).unwrap_or(f64::NAN), v));
+        }
+    }
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let x: Vec<f64> = pts.iter().map(|p| p.0).collect();
+    let y: Vec<f64> = pts.iter().map(|p| p.1).collect();
+    let s: Vec<f64> = pts.iter().map(|p| p.2).collect();
+    let sig = if s.iter().all(|e| e.is_finite() && *e > 0.0) {
+        Some(&s[..])
+    } else {
+        None
+    };
+    let r = match fit_power(&x, &y, sig) {
+        Ok(r) => r,
+        Err(e) => {
+            return Ok(
+                json!({"phi": phi, "quantity": name, "against": against, "error_message": e.to_string(), "points": x.len()}),
+            );
+        }
+    };
+    // The start's systematic: the same power law through the values fitted
+    // from the low (then the high) start at every rate, since the protocol
+    // moves every start together.
+    let shifted = format!("{name}_shifted");
+    let exponent_from_side = |side: usize| -> Option<f64> {
+        let ys: Option<Vec<f64>> = pts
+            .iter()
+            .map(|p| p.3["fit"].get(shifted.as_str())?.get(side)?.as_f64())
+            .collect();
+        Some(fit_power(&x, &ys?, sig).ok()?.params.a)
+    };
+    let systematic = (against == "rate" && val[0] == "fit")
+        .then(|| {
+            let lo = exponent_from_side(0)?;
+            let hi = exponent_from_side(1)?;
+            Some((lo - r.params.a).abs().max((hi - r.params.a).abs()))
+        })
+        .flatten();
+    let (a, c) = (r.params.a, r.params.c);
+    plot(
+        &out.join(format!("{name}-vs-{against}-phi-{phi}.svg")),
+        &format!("{name} against {against} (phi {phi}), exponent {a:.3}"),
+        against,
+        name,
+        &[
+            Series {
+                name,
+                points: x.iter().copied().zip(y.iter().copied()).collect(),
+                markers: true,
+            },
+            Series {
+                name: "power-law fit",
+                points: x.iter().map(|&xv| (xv, c * xv.powf(a))).collect(),
+                markers: false,
+            },
+        ],
+        true,
+    )?;
+    Ok(
+        json!({"phi": phi, "quantity": name, "against": against, "exponent": a, "exponent_error": r.stderr.a, "exponent_systematic": systematic, "prefactor": c, "points": x.len(), "chi2_per_dof": r.chi2_per_dof}),
+    )
 }

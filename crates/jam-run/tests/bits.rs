@@ -46,7 +46,6 @@ fn a_fixed_run_keeps_its_bits() {
     };
     let opts = RunOptions {
         out: dir.path().to_path_buf(),
-        quiet: true,
         ..RunOptions::default()
     };
     jam_run::start(config, &opts).unwrap();

@@ -46,6 +46,15 @@ impl PairLaw for Harmonic {
         0.5 * self.k_e * overlap * overlap
     }
 
+    /// `harmonic` (with `k_e` when it is not 1).
+    fn name(&self) -> String {
+        if self.k_e == 1.0 {
+            "harmonic".into()
+        } else {
+            format!("harmonic(k_e={})", self.k_e)
+        }
+    }
+
     /// `[k_e/d_ij, 1/d_ij]` (`k_e/d_ij` as `force(0, d_ij)`).
     #[inline]
     fn constants(&self, d_ij: f64) -> PairConstants {

@@ -35,6 +35,13 @@ pub trait PairLaw: Send + Sync {
     /// Potential energy `V(r)` for `r < cutoff`.
     fn energy(&self, r: f64, d_ij: f64) -> f64;
 
+    /// The name a run records for this law (in `run.json` and checkpoints),
+    /// so that a run is never resumed with another law. Default: the type's
+    /// name; a law with parameters should name them.
+    fn name(&self) -> String {
+        std::any::type_name::<Self>().to_string()
+    }
+
     /// Constants of pairs with contact distance `d_ij`, for
     /// [`force_over_r`](Self::force_over_r) (default: none).
     #[inline]
