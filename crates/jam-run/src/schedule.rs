@@ -188,9 +188,10 @@ mod tests {
     #[test]
     fn a_run_without_frames_after_its_transient_is_refused() {
         let config = RunConfig {
+            // The only multiple of 0.6 below strain 1 lies in the transient.
             transient: 0.99,
             strain: 1.0,
-            corr_every: 0.5,
+            corr_every: 0.6,
             ..RunConfig::default()
         };
         let err = Schedule::new(&config).err().map(|e| e.to_string());
