@@ -389,7 +389,7 @@ impl<P: PairLaw> ForceField for CellGridForces<P> {
                 if j < i {
                     return;
                 }
-                let d_ij = 0.5 * (d_i + particles.diameter[j]);
+                let d_ij = crate::pair::contact_distance(d_i, particles.diameter[j]);
                 if let Some((f, r)) =
                     pair_force(&self.law, sep, d_ij, particles.id[i], particles.id[j])
                 {

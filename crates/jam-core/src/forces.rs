@@ -135,11 +135,19 @@ pub fn pair_force<P: PairLaw>(
         return None;
     }
     if r2 == 0.0 {
-        let dir = if id_i < id_j { 1.0 } else { -1.0 };
-        return Some((DVec2::new(dir * law.force(0.0, d_ij), 0.0), 0.0));
+        return Some((coincident_force(law, d_ij, id_i, id_j), 0.0));
     }
     let r = r2.sqrt();
     Some((sep * (law.force(r, d_ij) / r), r))
+}
+
+/// Force on `i` from `j` at coincident centres (docs/model.md, "Contact
+/// law"): the particle with the smaller id is pushed along `+x`, with
+/// magnitude `F(0)`; every force path applies the rule through this.
+#[cold]
+pub fn coincident_force<P: PairLaw + ?Sized>(law: &P, d_ij: f64, id_i: u32, id_j: u32) -> DVec2 {
+    let dir = if id_i < id_j { 1.0 } else { -1.0 };
+    DVec2::new(dir * law.force(0.0, d_ij), 0.0)
 }
 
 /// Hint for the next step, so a force field can prepare its neighbour
@@ -406,7 +414,8 @@ impl<P: PairLaw> ForceField for BruteForce<P> {
         for i in 0..n {
             for j in (i + 1)..n {
                 let sep = bx.minimum_image(pos[i] - pos[j]);
-                let d_ij = 0.5 * (particles.diameter[i] + particles.diameter[j]);
+                let d_ij =
+                    crate::pair::contact_distance(particles.diameter[i], particles.diameter[j]);
                 if let Some((f, r)) =
                     pair_force(&self.law, sep, d_ij, particles.id[i], particles.id[j])
                 {

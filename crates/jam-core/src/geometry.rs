@@ -130,8 +130,22 @@ impl LeesEdwardsBox {
     /// Affine host-medium velocity `u(y) = gammadot (y - L/2) x̂` at height `y`.
     #[inline]
     pub fn affine_velocity(&self, shear_rate: f64, y: f64) -> DVec2 {
-        DVec2::new(shear_rate * (y - 0.5 * self.length), 0.0)
+        DVec2::new(affine_flow_x(shear_rate, y, 0.5 * self.length), 0.0)
     }
+}
+
+/// The affine flow about the box's centre line (docs/model.md,
+/// "Lees–Edwards"): `factor (y - L/2)`, with `half_l = L/2`. With
+/// `factor = gammadot` it is the host velocity `u_x(y)`; with a strain
+/// change `factor = Δγ` the affine displacement along `x`. Every path that
+/// moves or measures against the affine flow uses it.
+///
+/// ```
+/// assert_eq!(jam_core::geometry::affine_flow_x(1e-3, 15.0, 10.0), 5e-3);
+/// ```
+#[inline(always)]
+pub fn affine_flow_x(factor: f64, y: f64, half_l: f64) -> f64 {
+    factor * (y - half_l)
 }
 
 /// `delta = L (gamma - floor(gamma))`, in `[0, L)` (a result that rounds to `L`

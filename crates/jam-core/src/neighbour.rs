@@ -53,7 +53,8 @@ use crate::forces::{
     check_out_length, max_or_nan,
 };
 use crate::geometry::LeesEdwardsBox;
-use crate::pair::{PairConstants, PairLaw};
+use crate::geometry::affine_flow_x;
+use crate::pair::{PairConstants, PairLaw, contact_distance};
 use crate::particles::Particles;
 use crate::reduce::{PAR_MIN, gather};
 use crate::spin::{Chunks, LazyPool, SpinPool};
@@ -379,8 +380,8 @@ impl<P: PairLaw + 'static> VerletList<P> {
         let ds = [d0, d1];
         for (a, &da) in ds.iter().enumerate() {
             for (b, &db) in ds.iter().enumerate() {
-                // The same expression as the generic path, so d_ij is the same bits.
-                let d_ij = 0.5 * (da + db);
+                // The same function as the generic path, so d_ij is the same bits.
+                let d_ij = contact_distance(da, db);
                 let rc = self.law.cutoff(d_ij);
                 self.table[a][b] = Coef {
                     d_ij,
@@ -472,7 +473,7 @@ impl<P: PairLaw + 'static> VerletList<P> {
             })
         });
         let diameter_reach2 = |i: usize, j: usize| {
-            let reach = law.cutoff(0.5 * (diam[i] + diam[j])) + skin;
+            let reach = law.cutoff(contact_distance(diam[i], diam[j])) + skin;
             reach * reach
         };
         self.lists
@@ -550,7 +551,7 @@ fn fill_chunk(
 /// strain `g` since the build (`half_l = L/2`).
 #[inline(always)]
 fn nonaffine_moved2(p: DVec2, r: DVec2, g: f64, half_l: f64) -> f64 {
-    (p - r - DVec2::new(g * (r.y - half_l), 0.0)).length_squared()
+    (p - r - DVec2::new(affine_flow_x(g, r.y, half_l), 0.0)).length_squared()
 }
 
 /// What every chunk of one evaluation reads.
@@ -728,7 +729,7 @@ fn general_chunk<P: PairLaw, const FAST: bool, const SUMS: bool>(
             for (k, &e) in entries.iter().enumerate() {
                 let j = (e >> J_SHIFT) as usize;
                 let sep = p_i - pos[j] - cx.shifts[(e & IMAGE_MASK) as usize];
-                let d_ij = 0.5 * (d_i + cx.diam[j]);
+                let d_ij = contact_distance(d_i, cx.diam[j]);
                 if let Some((f, r)) =
                     crate::forces::pair_force(cx.law, sep, d_ij, cx.ids[i], cx.ids[j])
                 {
@@ -779,12 +780,10 @@ fn coincident_sum<P: PairLaw>(
     acc
 }
 
-/// Force on `i` from `j` at coincident centres (docs/model.md, "Contact law": the particle with the
-/// smaller id is pushed along `+x`, with magnitude `F(0)`).
+/// Force on `i` from `j` at coincident centres: [`crate::forces::coincident_force`].
 #[cold]
 fn coincident_force<P: PairLaw>(cx: &Ctx<'_, P>, i: usize, j: usize, d_ij: f64) -> DVec2 {
-    let dir = if cx.ids[i] < cx.ids[j] { 1.0 } else { -1.0 };
-    DVec2::new(dir * cx.law.force(0.0, d_ij), 0.0)
+    crate::forces::coincident_force(cx.law, d_ij, cx.ids[i], cx.ids[j])
 }
 
 fn run_all<P: PairLaw, const FAST: bool, const SUMS: bool>(

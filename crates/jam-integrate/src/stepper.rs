@@ -2,6 +2,7 @@
 //! `dr_i/dt = u(y_i) + F_i / k_d`, `u(y) = gammadot (y - L/2) x̂`.
 
 use glam::DVec2;
+use jam_core::geometry::affine_flow_x;
 use jam_core::{BlockUpdate, ForceError, ForceField, LeesEdwardsBox, Particles, max_ignoring_nan};
 
 /// Everything a stepper needs to know about one step besides the particles.
@@ -177,7 +178,8 @@ impl BlockUpdate for EulerUpdate<'_> {
         let pos = &self.pos[start..start + out.len()];
         let m2 = max_ignoring_nan(out.iter_mut().zip(pos).zip(forces).map(|((slot, &r), &f)| {
             let step_nonaffine = f * (dt * inv_kd);
-            *slot = r + DVec2::new(dt * shear_rate * (r.y - half_l), 0.0) + step_nonaffine;
+            *slot =
+                r + DVec2::new(affine_flow_x(dt * shear_rate, r.y, half_l), 0.0) + step_nonaffine;
             step_nonaffine.length_squared()
         }));
         flag_non_finite(m2, out)
@@ -216,6 +218,9 @@ impl BlockUpdate for HeunCorrector<'_> {
                 .zip(forces_star)
                 .map(|(((slot, &r), &r_star), &f_star)| {
                     let f = *slot;
+                    // The trapezoid of the affine flow at r and r* (one
+                    // factor for both heights: affine_flow_x(rate dt/2, .)
+                    // summed would round differently).
                     let affine = half_dt * rate * ((r.y - half_l) + (r_star.y - half_l));
                     let step_nonaffine = (f + f_star) * (half_dt * inv_kd);
                     *slot = r + DVec2::new(affine, 0.0) + step_nonaffine;

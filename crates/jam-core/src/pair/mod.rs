@@ -9,6 +9,18 @@ pub mod harmonic;
 
 pub use harmonic::Harmonic;
 
+/// Contact distance `d_ij = (d_i + d_j)/2` of two disks of diameters `d_i`,
+/// `d_j` (docs/model.md, "Contact law"): every force path computes it here,
+/// so the class table and the generic loops see the same bits.
+///
+/// ```
+/// assert_eq!(jam_core::pair::contact_distance(1.0, 1.4), 1.2);
+/// ```
+#[inline(always)]
+pub fn contact_distance(d_i: f64, d_j: f64) -> f64 {
+    0.5 * (d_i + d_j)
+}
+
 /// Per-law constants for one pair of diameter classes, computed once per
 /// neighbour build by [`PairLaw::constants`] and handed to
 /// [`PairLaw::force_over_r`] in the hot loop (the harmonic law keeps
