@@ -5,6 +5,13 @@ use serde::{Deserialize, Deserializer, Serialize};
 use crate::error::FitError;
 use crate::params::{Exp1Params, Exp2Params, FitParams, PowerParams};
 
+/// Read a number that JSON may hold as `null` (serde_json writes a
+/// non-finite `f64`, e.g. an infinite relative error, as `null`): `null`
+/// reads back as NaN.
+fn number_or_nan<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
 /// A parameter name, one of the models' [`FitParams::NAMES`] (an alias,
 /// so that serde reads it by matching the known names instead of borrowing
 /// from the input).
@@ -60,7 +67,8 @@ pub enum ErrorSource {
 /// Why a fit is ill-determined.
 ///
 /// In JSON (summary.json, fit.json) a reason is an object tagged by its
-/// name, e.g. `{"reason": "SmallBOverA", "ratio": 0.004}`.
+/// name, e.g. `{"reason": "SmallBOverA", "ratio": 0.004}`; a non-finite
+/// number is written as `null` and read back as NaN.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "reason")]
 pub enum IllReason {
@@ -68,19 +76,23 @@ pub enum IllReason {
     /// cannot be told from its periodic image or a constant.
     EllNearHalfBox {
         /// Fitted `ell`.
+        #[serde(deserialize_with = "number_or_nan")]
         ell: f64,
         /// Box length.
+        #[serde(deserialize_with = "number_or_nan")]
         l: f64,
     },
     /// exp2: `b / a < 0.01` (including `b <= 0`): the negative term is not
     /// supported by the data.
     SmallBOverA {
         /// Fitted `b / a`.
+        #[serde(deserialize_with = "number_or_nan")]
         ratio: f64,
     },
     /// exp2: `xi / ell > 0.8`: the two decay lengths are too close to be separated.
     XiOverEllLarge {
         /// Fitted `xi / ell`.
+        #[serde(deserialize_with = "number_or_nan")]
         ratio: f64,
     },
     /// A decay length has relative standard error above 50 % (`ell` in exp2,
@@ -90,13 +102,16 @@ pub enum IllReason {
         #[serde(deserialize_with = "parameter_name")]
         param: ParamName,
         /// `stderr / value`.
+        #[serde(deserialize_with = "number_or_nan")]
         relative_error: f64,
     },
     /// exp1: `xi > 0.4 L`: the decay cannot be told from the constant offset.
     XiNearHalfBox {
         /// Fitted `xi`.
+        #[serde(deserialize_with = "number_or_nan")]
         xi: f64,
         /// Box length.
+        #[serde(deserialize_with = "number_or_nan")]
         l: f64,
     },
     /// An amplitude that must be `>= 0` sits at its bound 0: the
@@ -109,6 +124,7 @@ pub enum IllReason {
         #[serde(deserialize_with = "parameter_name")]
         param: ParamName,
         /// The (negative) value of the unconstrained optimum.
+        #[serde(deserialize_with = "number_or_nan")]
         unconstrained: f64,
     },
     /// Removing the term of amplitude `param` (for exp2: `b`, i.e. fitting
@@ -120,6 +136,7 @@ pub enum IllReason {
         #[serde(deserialize_with = "parameter_name")]
         param: ParamName,
         /// chi^2 without the term minus chi^2 with it, over the error variance.
+        #[serde(deserialize_with = "number_or_nan")]
         delta_chi2: f64,
     },
     /// The chi^2 surface is not quadratic on the scale of the error bars, so
@@ -131,6 +148,7 @@ pub enum IllReason {
         #[serde(deserialize_with = "parameter_name")]
         param: ParamName,
         /// Actual / predicted rise of chi^2 (the one furthest from 1).
+        #[serde(deserialize_with = "number_or_nan")]
         ratio: f64,
     },
     /// The Jacobian at the optimum is (numerically) singular: some parameter

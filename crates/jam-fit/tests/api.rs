@@ -140,6 +140,24 @@ fn verdicts_round_trip_through_json_as_tagged_reasons() {
         serde_json::from_str::<FitStatus>("[]").unwrap(),
         FitStatus::Ok
     );
+    // An infinite relative error is written as null and read back as NaN.
+    let inf = FitStatus::IllDetermined(vec![IllReason::LargeRelativeError {
+        param: "ell",
+        relative_error: f64::INFINITY,
+    }]);
+    let text = serde_json::to_string(&inf).unwrap();
+    assert!(text.contains(r#""relative_error":null"#), "{text}");
+    match serde_json::from_str::<FitStatus>(&text).unwrap().reasons() {
+        [
+            IllReason::LargeRelativeError {
+                param: "ell",
+                relative_error,
+            },
+        ] => {
+            assert!(relative_error.is_nan())
+        }
+        other => panic!("{other:?}"),
+    }
     let unknown = r#"[{"reason":"NonQuadraticChi2","param":"zeta","ratio":0.3}]"#;
     let err = serde_json::from_str::<FitStatus>(unknown).unwrap_err();
     assert!(err.to_string().contains("unknown fit parameter"), "{err}");

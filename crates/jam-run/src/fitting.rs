@@ -254,6 +254,73 @@ enum Chosen {
     Exp1(FitReport<Exp1Params>),
 }
 
+/// The leave-one-block-out tables of `g`, refitted with a model and range.
+struct Jackknife {
+    /// Fit points of each leave-one-out table that has a result.
+    points: Vec<(Vec<f64>, Vec<f64>)>,
+    /// Number of blocks (a jackknife needs every one).
+    blocks: usize,
+    l: f64,
+}
+
+impl Jackknife {
+    fn new(blocks: &[LineAccumulator], l: f64) -> Self {
+        let loo = LineAccumulator::leave_one_out(blocks).unwrap_or_default();
+        Self {
+            points: loo
+                .iter()
+                .filter_map(|acc| acc.result().ok().map(|res| fit_points(&res)))
+                .collect(),
+            blocks: loo.len(),
+            l,
+        }
+    }
+
+    /// The fitted quantities of every leave-one-out table: exp2 `[A, xi,
+    /// B, ell, B/A]`, exp1 `[A, xi, Bbar]`, on the chosen fit's range.
+    fn samples(&self, chosen: &Chosen) -> Vec<Vec<f64>> {
+        let l = self.l;
+        self.points
+            .iter()
+            .filter_map(|(xj, gj)| match chosen {
+                Chosen::Exp2(r) => fit_exp2(xj, gj, None, l, Some(r.range)).ok().map(|f| {
+                    let p = f.params;
+                    vec![p.a, p.xi, p.b, p.ell, p.b / p.a]
+                }),
+                Chosen::Exp1(r) => fit_exp1(xj, gj, None, l, Some(r.range))
+                    .ok()
+                    .map(|f| vec![f.params.a, f.params.xi, f.params.b_bar]),
+            })
+            .collect()
+    }
+
+    /// The jackknife error of quantity `k` (`None` beyond the model's
+    /// quantities), when every block's refit succeeded.
+    fn error(&self, samples: &[Vec<f64>], k: usize) -> Option<f64> {
+        if samples.len() < 2 || samples.len() != self.blocks {
+            return None;
+        }
+        let col: Vec<f64> = samples
+            .iter()
+            .map(|s| s.get(k).copied())
+            .collect::<Option<_>>()?;
+        jackknife_error(&col).ok().filter(|e| e.is_finite())
+    }
+
+    /// The jackknife error of exp1's `xi` on `range` (the paper's comparison).
+    fn exp1_xi_error(&self, range: (f64, f64)) -> Option<f64> {
+        let xi: Vec<f64> = self
+            .points
+            .iter()
+            .filter_map(|(xj, gj)| fit_exp1(xj, gj, None, self.l, Some(range)).ok())
+            .map(|f| f.params.xi)
+            .collect();
+        (xi.len() == self.blocks && self.blocks >= 2)
+            .then(|| jackknife_error(&xi).ok())
+            .flatten()
+    }
+}
+
 /// Fit the pooled g with the paper's protocol ([`Protocol::PAPER`]:
 /// docs/analysis.md, "The fit range and its systematic error") and estimate
 /// the errors of the fitted quantities by a jackknife over the blocks of
@@ -279,140 +346,98 @@ pub fn fit_with_jackknife(line: &LineCorrelations, blocks: &[LineAccumulator], l
         _ => Chosen::Exp2(outcome.exp2.clone()),
     };
     // Jackknife: refit each leave-one-block-out g with the chosen model and range.
-    let loo = LineAccumulator::leave_one_out(blocks).unwrap_or_default();
-    let loo_points: Vec<(Vec<f64>, Vec<f64>)> = loo
-        .iter()
-        .filter_map(|acc| acc.result().ok().map(|res| fit_points(&res)))
-        .collect();
-    let samples_of = |chosen: &Chosen| -> Vec<Vec<f64>> {
-        loo_points
-            .iter()
-            .filter_map(|(xj, gj)| match chosen {
-                Chosen::Exp2(r) => fit_exp2(xj, gj, None, l, Some(r.range)).ok().map(|f| {
-                    vec![
-                        f.params.a,
-                        f.params.xi,
-                        f.params.b,
-                        f.params.ell,
-                        f.params.b / f.params.a,
-                    ]
-                }),
-                Chosen::Exp1(r) => fit_exp1(xj, gj, None, l, Some(r.range))
-                    .ok()
-                    .map(|f| vec![f.params.a, f.params.xi, f.params.b_bar]),
-            })
-            .collect()
-    };
-    let jk_of = |samples: &[Vec<f64>], k: usize| -> Option<f64> {
-        if samples.len() < 2 || samples.len() != loo.len() {
-            return None;
-        }
-        let col: Vec<f64> = samples.iter().map(|s| s[k]).collect();
-        jackknife_error(&col).ok().filter(|e| e.is_finite())
-    };
-    let mut samples = samples_of(&chosen);
+    let jk = Jackknife::new(blocks, l);
+    let mut samples = jk.samples(&chosen);
     // An exp2 kept although its chi^2 is not quadratic is judged by its
     // jackknife interval instead of the covariance: the relative error of
     // ell must pass the same 50 % test (docs/analysis.md, "The fit range and
     // its systematic error"), else the protocol's exp1 is the result.
     let mut rejected_by_jackknife: Option<JackknifeRejection> = None;
     if let (Chosen::Exp2(r), Some(exp1), true) = (&chosen, &outcome.exp1, outcome.non_quadratic) {
-        let relative = jk_of(&samples, 3).map(|e| e / r.params.ell);
+        let relative = jk.error(&samples, 3).map(|e| e / r.params.ell);
         if !relative.is_some_and(|q| q <= MAX_RELATIVE_ERROR) {
             rejected_by_jackknife = Some(JackknifeRejection {
                 ell_jackknife_relative_error: relative,
                 limit: MAX_RELATIVE_ERROR,
             });
             chosen = Chosen::Exp1(exp1.clone());
-            samples = samples_of(&chosen);
+            samples = jk.samples(&chosen);
         }
     }
-    let comparison = match (&chosen, &outcome.exp1) {
-        (Chosen::Exp2(_), Some(r)) => Some(r.clone()),
-        _ => None,
-    };
-    let comparison_xi: Vec<f64> = match &comparison {
-        Some(c) => loo_points
-            .iter()
-            .filter_map(|(xj, gj)| fit_exp1(xj, gj, None, l, Some(c.range)).ok())
-            .map(|f| f.params.xi)
-            .collect(),
-        None => Vec::new(),
-    };
-    let exp1_shifted = &outcome.exp1_shifted;
-    let jk = |k: usize| jk_of(&samples, k);
+    let errors: Vec<Option<f64>> = (0..5).map(|k| jk.error(&samples, k)).collect();
     let common = FitSummary {
-        status: Some(match &chosen {
-            Chosen::Exp2(r) => r.status.clone(),
-            Chosen::Exp1(r) => r.status.clone(),
-        }),
         error_source: Some("jackknife over blocks of frames".into()),
-        jackknife_blocks: Some(loo.len()),
-        a: Some(match &chosen {
-            Chosen::Exp2(r) => r.params.a,
-            Chosen::Exp1(r) => r.params.a,
-        }),
-        a_error: jk(0),
-        xi_error: jk(1),
+        jackknife_blocks: Some(jk.blocks),
+        a_error: errors[0],
+        xi_error: errors[1],
         ..FitSummary::default()
     };
     let summary = match &chosen {
-        Chosen::Exp2(r) => {
-            let p = r.params;
-            let sys = |q: fn(&Exp2Params) -> f64| start_systematic(r, &outcome.exp2_shifted, q);
-            // The values from the low and the high start, for power laws
-            // that shift every rate's start together (jam sweep).
-            let shifted = |q: fn(&Exp2Params) -> f64| shifted_values(&outcome.exp2_shifted, q);
-            let comparison_error = (comparison_xi.len() == loo.len() && loo.len() >= 2)
-                .then(|| jackknife_error(&comparison_xi).ok())
-                .flatten();
-            FitSummary {
-                model: Some(FitModel::Exp2),
-                non_quadratic: Some(outcome.non_quadratic),
-                xi: Some(p.xi),
-                xi_systematic: sys(|p| p.xi),
-                b: Some(p.b),
-                b_error: jk(2),
-                ell: Some(p.ell),
-                ell_error: jk(3),
-                ell_systematic: sys(|p| p.ell),
-                b_over_a: Some(p.b / p.a),
-                b_over_a_error: jk(4),
-                b_over_a_systematic: sys(|p| p.b / p.a),
-                xi_shifted: shifted(|p| p.xi),
-                ell_shifted: shifted(|p| p.ell),
-                b_over_a_shifted: shifted(|p| p.b / p.a),
-                systematic_source: Some(
-                    "largest change with the fit start moved by -50 % and +50 %".into(),
-                ),
-                range: Some([r.range.0, r.range.1]),
-                start_converged: Some(outcome.start.converged),
-                xi_exp1: comparison.as_ref().map(|c| c.params.xi),
-                xi_exp1_error: comparison_error,
-                exp1_range: comparison.as_ref().map(|c| [c.range.0, c.range.1]),
-                ..common
-            }
-        }
-        Chosen::Exp1(r) => {
-            let p = r.params;
-            FitSummary {
-                model: Some(FitModel::Exp1),
-                exp2_status: Some(outcome.exp2.status.clone()),
-                xi: Some(p.xi),
-                xi_systematic: start_systematic(r, exp1_shifted, |p| p.xi),
-                xi_shifted: shifted_values(exp1_shifted, |p| p.xi),
-                exp2_rejected_by_jackknife: rejected_by_jackknife,
-                b_bar: Some(p.b_bar),
-                b_bar_error: jk(2),
-                range: Some([r.range.0, r.range.1]),
-                ..common
-            }
-        }
+        Chosen::Exp2(r) => exp2_summary(r, &outcome, &errors, &jk, common),
+        Chosen::Exp1(r) => FitSummary {
+            model: Some(FitModel::Exp1),
+            status: Some(r.status.clone()),
+            exp2_status: Some(outcome.exp2.status.clone()),
+            a: Some(r.params.a),
+            xi: Some(r.params.xi),
+            xi_systematic: start_systematic(r, &outcome.exp1_shifted, |p| p.xi),
+            xi_shifted: shifted_values(&outcome.exp1_shifted, |p| p.xi),
+            exp2_rejected_by_jackknife: rejected_by_jackknife,
+            b_bar: Some(r.params.b_bar),
+            b_bar_error: errors[2],
+            range: Some([r.range.0, r.range.1]),
+            ..common
+        },
     };
     let mut full = outcome_json(&outcome);
     full["jackknife"] = serde_json::to_value(&summary).unwrap_or(Value::Null);
     RunFit {
         json: full,
         summary,
+    }
+}
+
+/// The summary of an exp2 result `r` with its jackknife `errors`, the
+/// start systematics, the shifted-start values (for power laws that shift
+/// every rate's start together, as `jam sweep` does) and the paper's exp1
+/// comparison.
+fn exp2_summary(
+    r: &FitReport<Exp2Params>,
+    outcome: &ProtocolOutcome,
+    errors: &[Option<f64>],
+    jk: &Jackknife,
+    common: FitSummary,
+) -> FitSummary {
+    let p = r.params;
+    let sys = |q: fn(&Exp2Params) -> f64| start_systematic(r, &outcome.exp2_shifted, q);
+    let shifted = |q: fn(&Exp2Params) -> f64| shifted_values(&outcome.exp2_shifted, q);
+    let comparison = outcome.exp1.as_ref();
+    FitSummary {
+        model: Some(FitModel::Exp2),
+        status: Some(r.status.clone()),
+        non_quadratic: Some(outcome.non_quadratic),
+        a: Some(p.a),
+        xi: Some(p.xi),
+        xi_systematic: sys(|p| p.xi),
+        b: Some(p.b),
+        b_error: errors[2],
+        ell: Some(p.ell),
+        ell_error: errors[3],
+        ell_systematic: sys(|p| p.ell),
+        b_over_a: Some(p.b / p.a),
+        b_over_a_error: errors[4],
+        b_over_a_systematic: sys(|p| p.b / p.a),
+        xi_shifted: shifted(|p| p.xi),
+        ell_shifted: shifted(|p| p.ell),
+        b_over_a_shifted: shifted(|p| p.b / p.a),
+        systematic_source: Some(
+            "largest change with the fit start moved by -50 % and +50 %".into(),
+        ),
+        range: Some([r.range.0, r.range.1]),
+        start_converged: Some(outcome.start.converged),
+        xi_exp1: comparison.map(|c| c.params.xi),
+        xi_exp1_error: comparison.and_then(|c| jk.exp1_xi_error(c.range)),
+        exp1_range: comparison.map(|c| [c.range.0, c.range.1]),
+        ..common
     }
 }

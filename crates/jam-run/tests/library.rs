@@ -83,6 +83,12 @@ fn a_custom_law_and_observable_resume_bit_for_bit() {
         assert_eq!(read(whole.path(), file), read(parts.path(), file), "{file}");
     }
     assert_eq!(s_whole, s_parts);
+    // summary.json reads back as the typed summary the run returned.
+    let back: Summary = serde_json::from_str(&read(whole.path(), "summary.json")).unwrap();
+    assert_eq!(
+        serde_json::to_value(&back).unwrap(),
+        serde_json::to_value(&s_whole).unwrap()
+    );
     let speed = &s_whole.observables["speed"];
     assert_eq!(speed.samples, Some(s_whole.samples));
     assert!(read(whole.path(), "run.json").contains("library::Hertz"));
