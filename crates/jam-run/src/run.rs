@@ -337,19 +337,7 @@ impl<P: PairLaw + Clone + 'static> Run<P> {
         let dir = &opts.out;
         let started = Instant::now();
         let schedule = Schedule::new(config)?;
-        let (n_blocks, n_window_blocks) = schedule.jackknife_blocks();
-        if acc.line_blocks.len() != n_blocks {
-            acc.line_blocks = vec![LineAccumulator::new(); n_blocks];
-        }
-        if acc.window_blocks.len() != n_window_blocks {
-            acc.window_blocks = vec![WindowAccumulator::new(); n_window_blocks];
-        }
-        let mut line = LineCorrelator::new(GridSpec::with_h_max(config.grid_h));
-        let mut windows = WindowCorrelator::new(WindowSpec {
-            dr: 1.0,
-            centres: Centres::Grid(config.centres),
-        })
-        .map_err(|e| e.to_string())?;
+        let (mut line, mut windows) = correlators(config, &schedule, &mut acc)?;
         // The time series is rewritten from what the checkpoint holds, then appended.
         let mut out = Outputs::open(dir, &acc)?;
         let law = self.law.name();
@@ -430,6 +418,30 @@ impl<P: PairLaw + Clone + 'static> Run<P> {
         }
         Ok(summarise(dir, config, driver.length, &acc)?)
     }
+}
+
+/// The correlators of the run, and the accumulators sized to the
+/// schedule's jackknife blocks (fixed for the whole run; a fresh run starts
+/// with one block of each).
+fn correlators(
+    config: &RunConfig,
+    schedule: &Schedule,
+    acc: &mut Accumulated,
+) -> Result<(LineCorrelator, WindowCorrelator), String> {
+    let (n_blocks, n_window_blocks) = schedule.jackknife_blocks();
+    if acc.line_blocks.len() != n_blocks {
+        acc.line_blocks = vec![LineAccumulator::new(); n_blocks];
+    }
+    if acc.window_blocks.len() != n_window_blocks {
+        acc.window_blocks = vec![WindowAccumulator::new(); n_window_blocks];
+    }
+    let line = LineCorrelator::new(GridSpec::with_h_max(config.grid_h));
+    let windows = WindowCorrelator::new(WindowSpec {
+        dr: 1.0,
+        centres: Centres::Grid(config.centres),
+    })
+    .map_err(|e| e.to_string())?;
+    Ok((line, windows))
 }
 
 /// The parameters saved in a `run.json`.
