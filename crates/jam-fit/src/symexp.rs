@@ -674,6 +674,81 @@ fn fit_generic<P: IllDetermination>(
     let m = spec.bases.len();
     let (full, full_start) = solve(d, spec.bases);
     let q = full.lengths.len();
+    let (candidate, interior, face_chi2) = select_fit::<P>(d, spec, layout, full);
+    let (bases, theta, map, refined, mut reasons) = candidate;
+    let an = analyse(d, bases, &theta);
+    // full internal values: parameters not in the face keep 0 (amplitudes)
+    // or the start value of the scan (lengths, undetermined)
+    let mut internal: Vec<f64> = (0..m)
+        .map(|_| 0.0)
+        .chain(full_start.iter().map(|u| u.exp()))
+        .collect();
+    let mut var_full = vec![f64::INFINITY; m + q];
+    for (r, &f) in map.iter().enumerate() {
+        let is_len = f >= m;
+        internal[f] = if is_len { theta[r].exp() } else { theta[r] };
+        if let Some(c) = &an.cov {
+            let t = if is_len { internal[f] } else { 1.0 };
+            var_full[f] = t * t * c[(r, r)];
+        }
+    }
+    let covariance = layout_covariance(an.cov.as_ref(), map.len() == m + q, layout, &internal);
+    let params = P::from_fn(|k| internal[layout[k].0]);
+    let stderr = P::from_fn(|k| var_full[layout[k].0].max(0.0).sqrt());
+    let name_of =
+        |full_idx: usize| P::NAMES[layout.iter().position(|l| l.0 == full_idx).unwrap_or(0)];
+    for &(r, ratio) in &an.non_quadratic {
+        reasons.push(IllReason::NonQuadraticChi2 {
+            param: name_of(map[r]),
+            ratio,
+        });
+    }
+    if an.cov.is_none() {
+        reasons.push(IllReason::SingularJacobian);
+    }
+    if !refined.converged {
+        reasons.push(IllReason::NotConverged);
+    }
+    if let (true, Some((k, param))) = (interior, spec.significance) {
+        let delta_chi2 = (face_chi2[k] - an.chi2) / an.unit;
+        if delta_chi2 < MIN_TERM_DELTA_CHI2 {
+            reasons.push(IllReason::TermNotSignificant { param, delta_chi2 });
+        }
+    }
+    reasons.extend(params.ill_reasons(&stderr, Some(d.l)));
+    debug_assert!(an.chi2.is_finite());
+    FitReport {
+        params,
+        stderr,
+        covariance,
+        chi2_per_dof: an.chi2_per_dof,
+        dof: an.dof,
+        n_points: d.n(),
+        range,
+        box_length: Some(d.l),
+        iterations: refined.iterations,
+        converged: refined.converged,
+        scaled_by_chi2: d.w.is_none(),
+        error_source: an.factor.map_or(ErrorSource::Covariance, |factor| {
+            ErrorSource::CovarianceInflated { factor }
+        }),
+        residual_autocorrelation_time: an.tau,
+        status: FitStatus::from_reasons(reasons),
+    }
+}
+
+/// The fit to report: the unconstrained optimum when every amplitude that
+/// must be `>= 0` is, else the best physical fit on a face (one amplitude
+/// fixed at 0, reported as [`IllReason::AmplitudeAtBound`]); with whether
+/// it is interior and the chi^2 of every face (for the significance test).
+fn select_fit<P: IllDetermination>(
+    d: &Data<'_>,
+    spec: &Spec,
+    layout: &[(usize, bool)],
+    full: Refined,
+) -> (Candidate, bool, Vec<f64>) {
+    let m = spec.bases.len();
+    let q = full.lengths.len();
     let violated: Vec<usize> = (0..m)
         .filter(|&j| spec.nonneg[j] && full.coeffs[j] < 0.0)
         .collect();
@@ -725,7 +800,7 @@ fn fit_generic<P: IllDetermination>(
         }
     }
     let interior = chosen.is_none() && violated.is_empty();
-    let (bases, theta, map, refined, mut reasons) = match chosen {
+    let candidate = match chosen {
         Some(c) => c,
         None => {
             let theta: Vec<f64> = full
@@ -739,24 +814,18 @@ fn fit_generic<P: IllDetermination>(
             (spec.bases, theta, map, full, reasons)
         }
     };
-    let an = analyse(d, bases, &theta);
-    // full internal values: parameters not in the face keep 0 (amplitudes)
-    // or the start value of the scan (lengths, undetermined)
-    let mut internal: Vec<f64> = (0..m)
-        .map(|_| 0.0)
-        .chain(full_start.iter().map(|u| u.exp()))
-        .collect();
-    let mut var_full = vec![f64::INFINITY; m + q];
-    for (r, &f) in map.iter().enumerate() {
-        let is_len = f >= m;
-        internal[f] = if is_len { theta[r].exp() } else { theta[r] };
-        if let Some(c) = &an.cov {
-            let t = if is_len { internal[f] } else { 1.0 };
-            var_full[f] = t * t * c[(r, r)];
-        }
-    }
-    let all_free = map.len() == m + q;
-    let covariance = match (&an.cov, all_free) {
+    (candidate, interior, face_chi2)
+}
+
+/// The covariance in the layout of `P` (lengths, fitted as logs, scaled
+/// back), when every parameter was free and the Jacobian not singular.
+fn layout_covariance(
+    cov: Option<&DMatrix<f64>>,
+    all_free: bool,
+    layout: &[(usize, bool)],
+    internal: &[f64],
+) -> Option<Vec<Vec<f64>>> {
+    match (cov, all_free) {
         (Some(c), true) => {
             let t = |k: usize| {
                 if layout[k].1 {
@@ -776,48 +845,6 @@ fn fit_generic<P: IllDetermination>(
             )
         }
         _ => None,
-    };
-    let params = P::from_fn(|k| internal[layout[k].0]);
-    let stderr = P::from_fn(|k| var_full[layout[k].0].max(0.0).sqrt());
-    let name_of =
-        |full_idx: usize| P::NAMES[layout.iter().position(|l| l.0 == full_idx).unwrap_or(0)];
-    for &(r, ratio) in &an.non_quadratic {
-        reasons.push(IllReason::NonQuadraticChi2 {
-            param: name_of(map[r]),
-            ratio,
-        });
-    }
-    if an.cov.is_none() {
-        reasons.push(IllReason::SingularJacobian);
-    }
-    if !refined.converged {
-        reasons.push(IllReason::NotConverged);
-    }
-    if let (true, Some((k, param))) = (interior, spec.significance) {
-        let delta_chi2 = (face_chi2[k] - an.chi2) / an.unit;
-        if delta_chi2 < MIN_TERM_DELTA_CHI2 {
-            reasons.push(IllReason::TermNotSignificant { param, delta_chi2 });
-        }
-    }
-    reasons.extend(params.ill_reasons(&stderr, Some(d.l)));
-    debug_assert!(an.chi2.is_finite());
-    FitReport {
-        params,
-        stderr,
-        covariance,
-        chi2_per_dof: an.chi2_per_dof,
-        dof: an.dof,
-        n_points: d.n(),
-        range,
-        box_length: Some(d.l),
-        iterations: refined.iterations,
-        converged: refined.converged,
-        scaled_by_chi2: d.w.is_none(),
-        error_source: an.factor.map_or(ErrorSource::Covariance, |factor| {
-            ErrorSource::CovarianceInflated { factor }
-        }),
-        residual_autocorrelation_time: an.tau,
-        status: FitStatus::from_reasons(reasons),
     }
 }
 
