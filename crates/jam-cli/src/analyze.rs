@@ -4,7 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use glam::DVec2;
-use jam_core::{CellGridForces, ForceField, Harmonic, LeesEdwardsBox, XyzFrame, read_frames};
+use jam_core::{
+    CellGridForces, CoreError, ForceField, Harmonic, LeesEdwardsBox, XyzFrame, read_frames,
+};
 use jam_corr::{
     Centres, GridSpec, LineAccumulator, LineCorrelator, WindowAccumulator, WindowCorrelator,
     WindowSpec,
@@ -36,9 +38,20 @@ const COLUMNS: [&str; 11] = [
     "file", "frame", "E", "p", "P_xx", "P_yy", "P_xy", "sigma", "z", "z_nr", "rattlers",
 ];
 
+/// Statics of one frame, refused (as `jam run` refuses it) when the box is
+/// below two largest diameters, where the minimum image is ambiguous; the
+/// reader already refuses such files, this guards frames made otherwise.
 fn statics_of(frame: &XyzFrame) -> Result<(Statics, Vec<DVec2>), String> {
     let p = &frame.particles;
     p.validate().map_err(|e| e.to_string())?;
+    let max_diameter = p.max_diameter();
+    if frame.length < 2.0 * max_diameter {
+        return Err(CoreError::BoxTooSmall {
+            length: frame.length,
+            max_diameter,
+        }
+        .to_string());
+    }
     let bx = LeesEdwardsBox::new(frame.length, frame.strain);
     let mut forces = vec![DVec2::ZERO; p.len()];
     let sums = CellGridForces::new(Harmonic::default())
@@ -135,4 +148,59 @@ pub fn analyze(args: &AnalyzeArgs) -> Result<String, String> {
         out.push('\n');
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+
+    use super::*;
+
+    fn args(files: Vec<PathBuf>) -> AnalyzeArgs {
+        AnalyzeArgs {
+            files,
+            json: true,
+            corr: false,
+            windows: false,
+            grid_h: 1.0,
+            centres: 2,
+            out: None,
+        }
+    }
+
+    /// A diameter above L/2 is refused with one line, as `jam run` refuses
+    /// it, instead of statics computed through an ambiguous minimum image.
+    #[test]
+    fn a_diameter_above_half_the_box_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("big.xyz");
+        let text = "2\nLattice=\"5 0 0 1 5 0 0 0 1\" Properties=pos:R:3:diameter:R:1\n1 1 0 1\n3 3 0 2.6\n";
+        std::fs::write(&path, text).unwrap();
+        let e = analyze(&args(vec![path.clone()])).unwrap_err();
+        assert!(!e.contains('\n'), "{e}");
+        assert!(
+            e.starts_with(&format!(
+                "{}: line 4: expected a diameter at most L/2 = 2.5",
+                path.display()
+            )),
+            "{e}"
+        );
+        assert!(e.ends_with("found diameter 2.6"), "{e}");
+        // At L = 2 d_max exactly it is analysed.
+        std::fs::write(&path, text.replace("2.6", "2.5")).unwrap();
+        assert!(analyze(&args(vec![path])).is_ok());
+    }
+
+    /// A frame made without the reader meets the same refusal.
+    #[test]
+    fn statics_refuse_a_box_below_two_diameters() {
+        let p = jam_core::Particles {
+            pos: vec![DVec2::new(1.0, 1.0), DVec2::new(3.0, 3.0)],
+            diameter: vec![1.0, 2.6],
+            species: vec![jam_core::Species::Small, jam_core::Species::Big],
+            id: vec![0, 1],
+        };
+        let e = statics_of(&XyzFrame::new(p, 5.0, 0.2)).unwrap_err();
+        assert!(e.contains("smaller than two largest diameters"), "{e}");
+    }
 }
