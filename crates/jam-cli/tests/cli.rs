@@ -905,37 +905,46 @@ fn a_sweep_killed_before_a_rates_first_checkpoint_resumes() {
     assert_eq!(before, std::fs::read(b.join("sweep.json")).unwrap());
 }
 
-/// A lock naming a live PID but another process (a PID reused after a
-/// reboot: other boot id and start time) is stale and taken over, and so is
-/// a lock in the older PID-only form written before the machine booted;
-/// a PID-only lock of a live process written since still refuses.
+/// The directory lock is an OS advisory lock: a `.lock` file that no
+/// process holds (left by a killed process, or by a node that was lost:
+/// the file server releases its locks) is taken over, whatever it names;
+/// a lock held by a live process is never taken over, and the refusal
+/// names the holder's host and pid from the file, as for a run on another
+/// node of a shared file system.
 #[test]
-fn a_lock_from_a_reused_pid_is_taken_over() {
+fn a_held_lock_refuses_and_a_released_one_is_taken_over() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("run");
     std::fs::create_dir_all(&dir).unwrap();
-    let me = std::process::id();
-    std::fs::write(dir.join(".lock"), format!("{me}\n")).unwrap();
     let mut args = vec!["run", "--out", dir.to_str().unwrap()];
     args.extend_from_slice(&SMALL);
-    let out = jam().args(&args).output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{err}");
-    assert!(err.contains("in use by another jam process"), "{err}");
-    let lock = std::fs::File::options()
+    // Held: by this test process, naming another node.
+    let mut held = std::fs::File::options()
+        .create(true)
+        .truncate(true)
         .write(true)
         .open(dir.join(".lock"))
         .unwrap();
-    lock.set_modified(std::time::UNIX_EPOCH).unwrap();
-    drop(lock);
-    run_ok(&args);
-    std::fs::remove_dir_all(&dir).unwrap();
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(
-        dir.join(".lock"),
-        format!("{me} 00000000-0000-0000-0000-000000000000 1\n"),
+    use std::io::Write;
+    writeln!(
+        held,
+        "node-17 4242 12345 00000000-0000-0000-0000-000000000000"
     )
     .unwrap();
+    held.lock().unwrap();
+    let out = jam().args(&args).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("in use by another jam process (host node-17, pid 4242)"),
+        "{err}"
+    );
+    assert!(
+        !dir.join("run.json").exists(),
+        "the refused run wrote into the directory"
+    );
+    // Released (the holder died): the same file is taken over.
+    drop(held);
     run_ok(&args);
     assert!(dir.join("summary.json").exists());
     assert!(!dir.join(".lock").exists(), "lock left behind");

@@ -54,92 +54,111 @@ pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, Strin
         .map_err(|e| format!("{} is not a valid jam file: {e}", path.display()))
 }
 
-/// A lock on a run directory: `DIR/.lock` holding the owner's identity
-/// (the process id with its start time), removed on drop.
+/// A lock on a run directory, held for the life of the run: an OS advisory
+/// lock (`flock`, which NFSv4 and Lustre mounted with `flock` honour across
+/// nodes) on `DIR/.lock`, whose text names the holder (`host pid start
+/// boot`) for the message of a refused run. The OS releases the lock when
+/// the holder dies, so a lock file that nobody holds is never a stale lock
+/// to clear by hand; a lock held by a live process, on this host or
+/// another, is never taken over (docs/cluster.md, "Locks"). The file is
+/// removed on drop.
 pub struct DirLock {
     path: PathBuf,
+    /// The open lock file; closing it releases the lock.
+    _file: fs::File,
 }
 
 impl DirLock {
-    /// Take the lock, or explain who holds it. A lock left by a process that
-    /// no longer exists (killed) is taken over.
+    /// Take the lock, or explain in one line who holds it.
+    ///
+    /// # Errors
+    /// The directory is locked by a live process (named from the lock
+    /// file), or the lock file cannot be opened or locked.
     pub fn acquire(dir: &Path) -> Result<Self, String> {
         let path = dir.join(".lock");
-        for _ in 0..2 {
-            match OpenOptions::new().write(true).create_new(true).open(&path) {
-                Ok(mut f) => {
-                    let _ = writeln!(f, "{}", process_identity(std::process::id()));
-                    let _ = f.sync_all();
-                    return Ok(Self { path });
-                }
-                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+        // A holder may remove the file between our open and our lock (its
+        // drop): then we hold a lock on an unlinked file, so check that
+        // the path still names the file we locked, and retry if not.
+        for _ in 0..8 {
+            let mut file = OpenOptions::new()
+                .read(true)
+                .write(true)
+                .create(true)
+                .truncate(false)
+                .open(&path)
+                .map_err(|e| format!("cannot lock {}: {e}", dir.display()))?;
+            match file.try_lock() {
+                Ok(()) => {}
+                Err(fs::TryLockError::WouldBlock) => {
                     let owner = fs::read_to_string(&path).unwrap_or_default();
-                    let mut fields = owner.split_whitespace();
-                    let pid: Option<u32> = fields.next().and_then(|p| p.parse().ok());
-                    // The same PID in a later boot (or a recycled PID) is
-                    // another process: compare the whole identity when the
-                    // lock holds one (older locks hold the PID alone).
-                    let alive = pid.is_some_and(|p| {
-                        !written_before_boot(&path)
-                            && Path::new(&format!("/proc/{p}")).exists()
-                            && (fields.next().is_none() || process_identity(p) == owner.trim())
-                    });
-                    if alive {
-                        return Err(format!(
-                            "{} is in use by another jam process (pid {}); wait for it or choose another --out",
-                            dir.display(),
-                            pid.map_or_else(String::new, |p| p.to_string())
-                        ));
-                    }
-                    // Stale lock from a killed process.
-                    let _ = fs::remove_file(&path);
+                    return Err(format!(
+                        "{} is in use by another jam process ({}); wait for it or choose another --out",
+                        dir.display(),
+                        describe_owner(owner.trim())
+                    ));
                 }
-                Err(e) => return Err(format!("cannot lock {}: {e}", dir.display())),
+                Err(fs::TryLockError::Error(e)) => {
+                    return Err(format!("cannot lock {}: {e}", dir.display()));
+                }
             }
+            if !same_file(&file, &path) {
+                continue;
+            }
+            file.set_len(0)
+                .and_then(|()| writeln!(file, "{}", holder_identity()))
+                .and_then(|()| file.sync_all())
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            return Ok(Self { path, _file: file });
         }
-        Err(format!("cannot lock {}", dir.display()))
+        Err(format!(
+            "cannot lock {}: the lock file keeps changing",
+            dir.display()
+        ))
     }
 }
 
-/// `PID BOOT START`: the PID, the kernel's boot id and the process's start
-/// time in clock ticks since boot (`/proc/PID/stat`, field 22), which
-/// together name one process even across reboots and PID reuse. Where
-/// `/proc` lacks them the missing fields read `-`.
-fn process_identity(pid: u32) -> String {
-    let boot = fs::read_to_string("/proc/sys/kernel/random/boot_id")
-        .map(|b| b.trim().to_string())
-        .unwrap_or_else(|_| "-".into());
+/// Whether `path` still names the open `file` (same device and inode).
+fn same_file(file: &fs::File, path: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (file.metadata(), fs::metadata(path)) {
+        (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+        _ => false,
+    }
+}
+
+/// `HOST PID START BOOT`: the host name, the PID, the process's start time
+/// in clock ticks since boot (`/proc/PID/stat`, field 22) and the kernel's
+/// boot id; fields that cannot be read are `-`.
+fn holder_identity() -> String {
+    let pid = std::process::id();
+    let read = |p: &str| fs::read_to_string(p).map(|s| s.trim().to_string()).ok();
+    let host = read("/proc/sys/kernel/hostname").unwrap_or_else(|| "-".into());
+    let boot = read("/proc/sys/kernel/random/boot_id").unwrap_or_else(|| "-".into());
     // The command name (field 2) is in parentheses and may hold spaces:
     // count the fields after its closing parenthesis.
-    let start = fs::read_to_string(format!("/proc/{pid}/stat"))
-        .ok()
+    let start = read(&format!("/proc/{pid}/stat"))
         .and_then(|s| {
             let rest = s.rsplit_once(')')?.1.to_string();
             rest.split_whitespace().nth(19).map(String::from)
         })
         .unwrap_or_else(|| "-".into());
-    format!("{pid} {boot} {start}")
+    format!("{host} {pid} {start} {boot}")
 }
 
-/// Whether `path` was last written before the machine booted (`btime` of
-/// `/proc/stat`): such a lock's owner cannot be running, whatever its PID.
-fn written_before_boot(path: &Path) -> bool {
-    let boot = fs::read_to_string("/proc/stat").ok().and_then(|s| {
-        s.lines()
-            .find_map(|l| l.strip_prefix("btime "))
-            .and_then(|t| t.trim().parse::<u64>().ok())
-    });
-    let written = fs::metadata(path).and_then(|m| m.modified()).ok();
-    match (boot, written) {
-        (Some(boot), Some(written)) => {
-            written < std::time::UNIX_EPOCH + std::time::Duration::from_secs(boot)
-        }
-        _ => false,
+/// The holder as the lock file names it, for a message.
+fn describe_owner(owner: &str) -> String {
+    let f: Vec<&str> = owner.split_whitespace().collect();
+    match f.as_slice() {
+        [host, pid, ..] => format!("host {host}, pid {pid}"),
+        _ if owner.is_empty() => "a holder that has not written its name yet".into(),
+        _ => format!("holder {owner}"),
     }
 }
 
 impl Drop for DirLock {
     fn drop(&mut self) {
+        // Removed while still locked (the file closes after this), so a
+        // process that opened it meanwhile finds it unlinked and retries.
         let _ = fs::remove_file(&self.path);
     }
 }
