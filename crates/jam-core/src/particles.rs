@@ -13,18 +13,22 @@ use crate::reduce::PAR_MIN;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[repr(u8)]
 pub enum Species {
-    /// Small disk, diameter 1 (written `S` in extended XYZ).
+    /// Small disk, diameter 1 (written `type` = `small`, `type_id` = 0 in
+    /// extended XYZ; docs/model.md, "Extended XYZ").
     Small = 0,
-    /// Big disk, diameter `ratio` (written `B` in extended XYZ).
+    /// Big disk, diameter `ratio` (written `type` = `big`, `type_id` = 1).
     Big = 1,
 }
 
 impl Species {
-    /// The extended-XYZ symbol, `S` or `B`.
-    pub fn symbol(self) -> &'static str {
+    /// The name written in extended XYZ's `type` column: `small` or `big`,
+    /// words that no tool reads as a chemical element (ASE reads only its
+    /// `species` column as elements, and `S`/`B` became sulfur and boron;
+    /// OVITO gives element presets to type names such as `S` and `B`).
+    pub fn name(self) -> &'static str {
         match self {
-            Species::Small => "S",
-            Species::Big => "B",
+            Species::Small => "small",
+            Species::Big => "big",
         }
     }
 }

@@ -91,16 +91,6 @@ impl XyzFrame {
     }
 }
 
-/// The `type` column's name of a species: words that no tool reads as a
-/// chemical element (ASE reads only its `species` column as elements, OVITO
-/// gives element presets to type names such as `S` and `B`).
-fn type_name(s: Species) -> &'static str {
-    match s {
-        Species::Small => "small",
-        Species::Big => "big",
-    }
-}
-
 /// The Lattice tilt `a2.x` of the offset `delta` in `[0, L)`: `delta`
 /// wrapped into `[-L/2, L/2)`, the range LAMMPS accepts for its `xy` tilt.
 /// `delta - L` is exact there (Sterbenz), so reading back recovers `delta`.
@@ -183,7 +173,7 @@ pub fn write_frame<W: Write>(w: &mut W, frame: &XyzFrame) -> Result<(), XyzError
             w,
             "{} {} {} {:?} {:?} 0 {:?}",
             p.id[i],
-            type_name(s),
+            s.name(),
             s as u8,
             q.x,
             q.y,

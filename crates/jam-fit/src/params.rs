@@ -28,7 +28,7 @@ pub trait FitParams: Copy + Debug + PartialEq {
 /// `a, b >= 0` and `xi, ell > 0`; the fit enforces `xi, ell > 0` exactly (it
 /// works with their logarithms) and *checks* `a, b >= 0`, reporting a
 /// violation as ill-determined.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Exp2Params {
     /// Amplitude of the short-range positive term.
     pub a: f64,
@@ -43,7 +43,7 @@ pub struct Exp2Params {
 /// Parameters of the one-exponential model **exp1** (docs/analysis.md, "Fit models"; paper Eq. 14):
 ///
 /// `g(x) = a [exp(-x/xi) + exp(-(L-x)/xi)] - b_bar`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Exp1Params {
     /// Amplitude (units of `g`); checked to be `>= 0`.
     pub a: f64,
@@ -54,7 +54,7 @@ pub struct Exp1Params {
 }
 
 /// Parameters of the power law `y = c x^a`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PowerParams {
     /// Prefactor (units of `y` / units of `x`^a), `> 0`.
     pub c: f64,

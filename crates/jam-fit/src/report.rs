@@ -223,7 +223,10 @@ impl FitStatus {
 
 /// Everything a fit reports. `P` is [`Exp2Params`], [`Exp1Params`] or
 /// [`PowerParams`].
-#[derive(Debug, Clone, PartialEq)]
+///
+/// Serialisable (fit.json holds the reports of a run's protocol): a
+/// non-finite error is written as `null`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FitReport<P> {
     /// Best-fit parameters.
     pub params: P,

@@ -173,36 +173,9 @@ pub fn fit_points(line: &LineCorrelations) -> (Vec<f64>, Vec<f64>) {
         .unzip()
 }
 
-fn report_json<P: jam_fit::FitParams>(r: &FitReport<P>) -> Value {
-    let names = P::NAMES;
-    let params: serde_json::Map<String, Value> = names
-        .iter()
-        .zip(r.params.to_vec())
-        .map(|(k, v)| (k.to_string(), json!(v)))
-        .collect();
-    let stderr: serde_json::Map<String, Value> = names
-        .iter()
-        .zip(r.stderr.to_vec())
-        .map(|(k, v)| {
-            (
-                k.to_string(),
-                json!(if v.is_finite() { Some(v) } else { None }),
-            )
-        })
-        .collect();
-    json!({
-        "params": params,
-        "stderr": stderr,
-        "status": status_json(&r.status),
-        "chi2_per_dof": r.chi2_per_dof,
-        "dof": r.dof,
-        "n_points": r.n_points,
-        "range": [r.range.0, r.range.1],
-        "iterations": r.iterations,
-        "converged": r.converged,
-        "error_source": serde_json::to_value(r.error_source).unwrap_or(Value::Null),
-        "residual_autocorrelation_time": r.residual_autocorrelation_time,
-    })
+/// A fit report as fit.json holds it (its serde form: non-finite errors as `null`).
+fn report_json<P: jam_fit::FitParams + serde::Serialize>(r: &FitReport<P>) -> Value {
+    serde_json::to_value(r).unwrap_or(Value::Null)
 }
 
 /// The verdict as JSON: the list of its typed reasons (`[]`: ok).
