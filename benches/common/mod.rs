@@ -20,12 +20,11 @@ pub const SKIN: f64 = 0.3;
 pub fn sheared_state(n: usize) -> (Particles, LeesEdwardsBox) {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/jam-bench-states");
     let path = dir.join(format!("sheared-{n}.xyz"));
-    if let Ok(file) = std::fs::File::open(&path) {
-        if let Ok(mut frames) = jam::core::read_frames(std::io::BufReader::new(file)) {
-            if let Some(f) = frames.pop() {
-                return (f.particles, LeesEdwardsBox::new(f.length, f.strain));
-            }
-        }
+    if let Ok(file) = std::fs::File::open(&path)
+        && let Ok(mut frames) = jam::core::read_frames(std::io::BufReader::new(file))
+        && let Some(f) = frames.pop()
+    {
+        return (f.particles, LeesEdwardsBox::new(f.length, f.strain));
     }
     let (p, bx) = Bidisperse::new(n, PHI).seed(1).build().unwrap();
     let mut d = ShearDriver::new(

@@ -499,10 +499,10 @@ impl RowFft {
         // The DC (and for even n the Nyquist) term of a correlation of real
         // rows is real; clear the round-off so the inverse accepts it.
         spectrum[0].im = 0.0;
-        if n.is_multiple_of(2) {
-            if let Some(last) = spectrum.last_mut() {
-                last.im = 0.0;
-            }
+        if n.is_multiple_of(2)
+            && let Some(last) = spectrum.last_mut()
+        {
+            last.im = 0.0;
         }
         c2r.process_with_scratch(spectrum, output, scratch)
             .map_err(fft_error)?;

@@ -282,10 +282,10 @@ pub trait IllDetermination: FitParams {
 impl IllDetermination for Exp2Params {
     fn ill_reasons(&self, se: &Self, box_length: Option<f64>) -> Vec<IllReason> {
         let mut r = Vec::new();
-        if let Some(l) = box_length {
-            if self.ell > ELL_MAX_OVER_L * l {
-                r.push(IllReason::EllNearHalfBox { ell: self.ell, l });
-            }
+        if let Some(l) = box_length
+            && self.ell > ELL_MAX_OVER_L * l
+        {
+            r.push(IllReason::EllNearHalfBox { ell: self.ell, l });
         }
         let ratio = self.b / self.a;
         if !(ratio >= MIN_B_OVER_A) {
@@ -309,10 +309,10 @@ impl IllDetermination for Exp2Params {
 impl IllDetermination for Exp1Params {
     fn ill_reasons(&self, se: &Self, box_length: Option<f64>) -> Vec<IllReason> {
         let mut r = Vec::new();
-        if let Some(l) = box_length {
-            if self.xi > ELL_MAX_OVER_L * l {
-                r.push(IllReason::XiNearHalfBox { xi: self.xi, l });
-            }
+        if let Some(l) = box_length
+            && self.xi > ELL_MAX_OVER_L * l
+        {
+            r.push(IllReason::XiNearHalfBox { xi: self.xi, l });
         }
         let rel = se.xi / self.xi;
         if !(rel <= MAX_RELATIVE_ERROR) {

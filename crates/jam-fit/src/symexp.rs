@@ -179,12 +179,12 @@ impl SeparableNonlinearModel for SymExpModel {
         let n = self.x.len();
         let mut m = DMatrix::zeros(n, self.bases.len());
         for (j, b) in self.bases.iter().enumerate() {
-            if let Basis::Decay { param, sign } = *b {
-                if param == k {
-                    let len = Len::new(self.u[param].exp(), self.l);
-                    for i in 0..n {
-                        m[(i, j)] = sign * phi_dphi(self.x[i], len, self.l).1;
-                    }
+            if let Basis::Decay { param, sign } = *b
+                && param == k
+            {
+                let len = Len::new(self.u[param].exp(), self.l);
+                for i in 0..n {
+                    m[(i, j)] = sign * phi_dphi(self.x[i], len, self.l).1;
                 }
             }
         }
@@ -592,37 +592,37 @@ fn analyse(d: &Data<'_>, bases: &[Basis], theta: &[f64]) -> Analysis {
     let mut non_quadratic = Vec::new();
     // chi^2 changes below this are rounding noise (noise-free data): no check
     let chi2_resolution = 1e-12 * (0..n).map(|i| (d.w(i) * d.y[i]).powi(2)).sum::<f64>();
-    if let Some(c) = &cov {
-        if NONLINEARITY_STEP * NONLINEARITY_STEP * unit > chi2_resolution {
-            // Is chi^2 quadratic on the scale of the errors? Profile each
-            // parameter at +-3 sigma (in the reported, physical
-            // parametrisation) and compare the rise with 9.
-            let tol = 1e-3 * unit;
-            for j in 0..np {
-                let is_len = j >= m;
-                let value = if is_len { theta[j].exp() } else { theta[j] };
-                let se = if is_len {
-                    value * c[(j, j)].sqrt()
+    if let Some(c) = &cov
+        && NONLINEARITY_STEP * NONLINEARITY_STEP * unit > chi2_resolution
+    {
+        // Is chi^2 quadratic on the scale of the errors? Profile each
+        // parameter at +-3 sigma (in the reported, physical
+        // parametrisation) and compare the rise with 9.
+        let tol = 1e-3 * unit;
+        for j in 0..np {
+            let is_len = j >= m;
+            let value = if is_len { theta[j].exp() } else { theta[j] };
+            let se = if is_len {
+                value * c[(j, j)].sqrt()
+            } else {
+                c[(j, j)].sqrt()
+            };
+            for t in [-NONLINEARITY_STEP, NONLINEARITY_STEP] {
+                let target = value + t * se;
+                let ratio = if is_len && !(target > 0.0) {
+                    0.0
                 } else {
-                    c[(j, j)].sqrt()
+                    let target_int = if is_len { target.ln() } else { target };
+                    let delta = target_int - theta[j];
+                    // first-order optimum of the other parameters as start
+                    let start: Vec<f64> = (0..np)
+                        .map(|a| theta[a] + c[(a, j)] / c[(j, j)] * delta)
+                        .collect();
+                    (profile_chi2(d, bases, start, j, tol) - chi2) / unit / (t * t)
                 };
-                for t in [-NONLINEARITY_STEP, NONLINEARITY_STEP] {
-                    let target = value + t * se;
-                    let ratio = if is_len && !(target > 0.0) {
-                        0.0
-                    } else {
-                        let target_int = if is_len { target.ln() } else { target };
-                        let delta = target_int - theta[j];
-                        // first-order optimum of the other parameters as start
-                        let start: Vec<f64> = (0..np)
-                            .map(|a| theta[a] + c[(a, j)] / c[(j, j)] * delta)
-                            .collect();
-                        (profile_chi2(d, bases, start, j, tol) - chi2) / unit / (t * t)
-                    };
-                    if !(ratio >= NONLINEARITY_LOW) {
-                        non_quadratic.push((j, ratio));
-                        break;
-                    }
+                if !(ratio >= NONLINEARITY_LOW) {
+                    non_quadratic.push((j, ratio));
+                    break;
                 }
             }
         }

@@ -18,14 +18,14 @@ pub(crate) fn check_xy(x: &[f64], y: &[f64], sigma: Option<&[f64]>) -> Result<()
             got: y.len(),
         });
     }
-    if let Some(s) = sigma {
-        if s.len() != x.len() {
-            return Err(FitError::LengthMismatch {
-                what: "sigma",
-                expected: x.len(),
-                got: s.len(),
-            });
-        }
+    if let Some(s) = sigma
+        && s.len() != x.len()
+    {
+        return Err(FitError::LengthMismatch {
+            what: "sigma",
+            expected: x.len(),
+            got: s.len(),
+        });
     }
     check_finite("x", x)?;
     check_finite("y", y)?;
