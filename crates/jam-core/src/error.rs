@@ -4,6 +4,7 @@ use thiserror::Error;
 
 /// Invalid parameters for building a packing or a force field.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum CoreError {
     /// A parameter is out of its allowed range (NaN, infinite, zero or negative).
     #[error("invalid {name} = {value}: {expected}")]
@@ -32,6 +33,7 @@ pub enum CoreError {
 
 /// A force evaluation that could not be carried out as asked.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum ForceError {
     /// The neighbour list no longer covers every pair that may be in contact
     /// at the positions and strain asked for; call

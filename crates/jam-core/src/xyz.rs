@@ -27,6 +27,7 @@ use crate::particles::{Particles, Species};
 /// A reading or writing error; reading errors name the 1-based line number
 /// and what was expected there.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum XyzError {
     /// Malformed content, or content jam's model cannot hold.
     #[error("line {line}: expected {expected}, found {found}")]

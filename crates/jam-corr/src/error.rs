@@ -8,6 +8,7 @@ use thiserror::Error;
 /// instead. No routine of this crate returns NaN in place of an error for
 /// missing data: see [`CorrError::NoData`].
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum CorrError {
     /// `positions` and `dv` have different lengths.
     #[error(

@@ -7,6 +7,7 @@
 /// *input* errors; a fit that runs but cannot determine its parameters is not an
 /// error but a [`crate::FitStatus::IllDetermined`] report.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum FitError {
     /// An input slice does not have the length of `x`.
     #[error("{what} has length {got}, but x has length {expected}")]

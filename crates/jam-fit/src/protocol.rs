@@ -74,6 +74,7 @@ pub struct ProtocolOutcome {
 /// Where the exp2 fit range starts (docs/analysis.md, "The fit range and
 /// its systematic error").
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum StartRule {
     /// A fixed `x`.
     Fixed(f64),

@@ -45,6 +45,7 @@ pub const SINGULAR_RCOND: f64 = 1e-10;
 /// Where the standard errors in [`FitReport::stderr`] come from.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "source", rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum ErrorSource {
     /// Square roots of the diagonal of the least-squares covariance
     /// `(J^T W J)^{-1}`, scaled by `chi^2/dof` when no sigmas were given
@@ -71,6 +72,7 @@ pub enum ErrorSource {
 /// number is written as `null` and read back as NaN.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "reason")]
+#[non_exhaustive]
 pub enum IllReason {
     /// exp2: `ell > 0.4 L`: the long decay is comparable to the half box and
     /// cannot be told from its periodic image or a constant.

@@ -4,6 +4,7 @@ use thiserror::Error;
 
 /// A malformed table; names the 1-based line.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum TableError {
     /// No header line.
     #[error("the CSV text is empty")]

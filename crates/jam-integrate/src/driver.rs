@@ -82,6 +82,7 @@ impl ShearParams {
 
 /// Why a run stopped early. The driver's state is the last good step.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum RunError {
     /// The integration became unstable.
     #[error(

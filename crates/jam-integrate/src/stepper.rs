@@ -38,6 +38,7 @@ pub struct StepReport {
 /// Why a step did not complete. The particles are left as they were at the
 /// start of the step.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum StepFailure {
     /// The force field could not evaluate (e.g. a stale neighbour list).
     Force(ForceError),

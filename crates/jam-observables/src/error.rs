@@ -6,6 +6,7 @@ use thiserror::Error;
 /// Errors from the statistics in this crate ([`block_average`](crate::block_average),
 /// [`crate::transport`], [`crate::rattlers`]).
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum StatsError {
     /// The series to average has no samples.
     #[error("empty series: there is nothing to average")]

@@ -20,6 +20,7 @@ pub struct RunFit {
 /// The model a run's `g(x)` was fitted with (docs/analysis.md, "Fit models").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
+#[non_exhaustive]
 pub enum FitModel {
     /// `A e^(-x/xi) - B e^(-x/ell)` with its periodic images.
     Exp2,

@@ -44,6 +44,7 @@ pub use sweep::sweep;
 
 /// Why a run, a resume or a sweep did not finish.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum RunError {
     /// The run stopped on request ([`RunOptions::stop`] or
     /// [`RunOptions::stop_after`]) after writing a checkpoint: continue it
