@@ -1,0 +1,126 @@
+#!/usr/bin/env python3
+"""docs/reproduction.json from the committed tables of the N = 65536 chain
+(docs/data/chain-65536/rate-*/: run.json for N and the sampled strain,
+fit-current.json for the fit by the current protocol, docs/analysis.md
+"The fit range and its systematic error"):
+
+    python3 docs/reproduction_json.py > docs/reproduction.json
+
+Per rate: the model, xi, ell, B/A with jackknife (statistical) and start
+(systematic) errors. Per quantity: the power-law exponent against the
+rate, fitted by weighted least squares in logs over the rates where the
+quantity is determined (exp2 for xi, ell and B/A: the paper's 1/z is from
+exp2's xi), its error from the weights, and the start systematic as the
+largest change of the exponent when every rate's fit start moves to its
++50 % (or -50 %) shift together, as `jam sweep` does. Quantities not
+measured here are null. Standard library only.
+"""
+import glob
+import json
+import math
+import os
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+# The paper's values, for the reader (name as the paper writes it).
+PAPER = {
+    "1/z": 0.270, "1/z'": 0.415, "B/A exponent": 0.16, "nu": 1.0, "nu'": None,
+    "omega": None, "x_min exponent": None, "r_max rot exponent": None,
+    "r_max div exponent": None, "C_rot/C_div": None, "beta/nu": None, "beta": None,
+}
+
+
+def rows():
+    out = []
+    for d in glob.glob(os.path.join(HERE, "data", "chain-65536", "rate-*")):
+        run = json.load(open(os.path.join(d, "run.json")))
+        fit = json.load(open(os.path.join(d, "fit-current.json")))
+        c = run["config"]
+        out.append({
+            "rate": c["rate"],
+            "n": c["n"],
+            "strain_sampled": round(c["strain"] - c["transient"], 12),
+            "model": fit.get("model"),
+            "xi": fit.get("xi"),
+            "xi_error": fit.get("xi_error"),
+            "xi_systematic": fit.get("xi_systematic"),
+            "ell": fit.get("ell"),
+            "ell_error": fit.get("ell_error"),
+            "ell_systematic": fit.get("ell_systematic"),
+            "b_over_a": fit.get("B_over_A"),
+            "b_over_a_error": fit.get("B_over_A_error"),
+            "b_over_a_systematic": fit.get("B_over_A_systematic"),
+            "_shifted": {
+                "xi": fit.get("xi_shifted") or [],
+                "ell": fit.get("ell_shifted") or [],
+                "b_over_a": fit.get("B_over_A_shifted") or [],
+            },
+        })
+    return sorted(out, key=lambda r: -r["rate"])
+
+
+def power_law(x, y, s):
+    """Weighted least squares of ln y = ln c + a ln x with sigma(ln y) = s/y:
+    the slope a, its error from the weights, and chi^2/dof."""
+    u = [math.log(v) for v in x]
+    w = [(yi / si) ** 2 for yi, si in zip(y, s)]
+    v = [math.log(yi) for yi in y]
+    sw = sum(w)
+    mu = sum(wi * ui for wi, ui in zip(w, u)) / sw
+    mv = sum(wi * vi for wi, vi in zip(w, v)) / sw
+    suu = sum(wi * (ui - mu) ** 2 for wi, ui in zip(w, u))
+    a = sum(wi * (ui - mu) * (vi - mv) for wi, ui, vi in zip(w, u, v)) / suu
+    b = mv - a * mu
+    chi2 = sum(wi * (vi - b - a * ui) ** 2 for wi, ui, vi in zip(w, u, v))
+    dof = len(x) - 2
+    return a, math.sqrt(1.0 / suu), (chi2 / dof if dof > 0 else None)
+
+
+def exponent(rs, key, name, sign):
+    """The exponent of `key` against the rate over the exp2 rates."""
+    pts = [r for r in rs if r["model"] == "exp2" and r[key] and r[key + "_error"]]
+    base = {"name": name, "value": None, "error": None, "systematic": None,
+            "n": sorted({r["n"] for r in pts}) or None,
+            "rates": [r["rate"] for r in pts], "paper": PAPER[name]}
+    if len(pts) < 3:
+        base["note"] = f"{len(pts)} rates with exp2 {key}: no exponent"
+        return base
+    x = [r["rate"] for r in pts]
+    a, err, chi2 = power_law(x, [r[key] for r in pts], [r[key + "_error"] for r in pts])
+    sys = []
+    for side in (0, 1):
+        ys = [r["_shifted"][key][side] if len(r["_shifted"][key]) > side else None for r in pts]
+        if all(v is not None and v > 0 for v in ys):
+            a_side, _, _ = power_law(x, ys, [r[key + "_error"] for r in pts])
+            sys.append(abs(a_side - a))
+    base.update({
+        "value": sign * a, "error": err,
+        "systematic": max(sys) if sys else None, "chi2_per_dof": chi2,
+    })
+    if not sys:
+        base["note"] = "no start shift gives a value at every rate"
+    return base
+
+
+def main():
+    rs = rows()
+    quantities = [
+        exponent(rs, "xi", "1/z", -1.0),
+        exponent(rs, "ell", "1/z'", -1.0),
+        exponent(rs, "b_over_a", "B/A exponent", 1.0),
+    ]
+    for name in ["nu", "nu'", "omega", "x_min exponent", "r_max rot exponent",
+                 "r_max div exponent", "C_rot/C_div", "beta/nu", "beta"]:
+        quantities.append({"name": name, "value": None, "error": None, "systematic": None,
+                           "n": None, "rates": [], "paper": PAPER[name],
+                           "note": "not measured in the N = 65536 chain"})
+    for r in rs:
+        del r["_shifted"]
+    print(json.dumps({
+        "source": "docs/data/chain-65536 (python3 docs/reproduction_json.py)",
+        "quantities": quantities,
+        "rates": rs,
+    }, indent=1))
+
+
+if __name__ == "__main__":
+    main()
