@@ -75,3 +75,52 @@ fn a_fixed_run_keeps_its_bits() {
         "the run's bits changed"
     );
 }
+
+/// A run stopped on 2 threads and resumed on 1 (and one resumed on 3)
+/// ends with the bits of the run made on 1 thread throughout: the
+/// reductions have a fixed order, and the checkpoint carries the list's
+/// build for a bit-exact restart.
+#[test]
+fn a_resume_on_another_thread_count_keeps_the_bits() {
+    let pool = |t: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build()
+            .unwrap()
+    };
+    let config = RunConfig {
+        n: 256,
+        rate: 1e-2,
+        transient: 0.1,
+        strain: 0.4,
+        corr_every: 0.02,
+        window_every: Some(0.1),
+        checkpoint_every: 0.1,
+        ..RunConfig::default()
+    };
+    let whole = tempfile::tempdir().unwrap();
+    pool(1).install(|| jam_run::start(config.clone(), &RunOptions::new(whole.path())).unwrap());
+    for (first, second) in [(2, 1), (1, 3)] {
+        let parts = tempfile::tempdir().unwrap();
+        let stop = RunOptions {
+            stop_after: Some(123),
+            ..RunOptions::new(parts.path())
+        };
+        let stopped = pool(first).install(|| jam_run::start(config.clone(), &stop));
+        assert!(matches!(
+            stopped,
+            Err(jam_run::RunError::Stopped { step: 123, .. })
+        ));
+        pool(second).install(|| jam_run::resume(&RunOptions::new(parts.path())).unwrap());
+        for file in [
+            "timeseries.csv",
+            "corr.csv",
+            "windows.csv",
+            "checkpoint.xyz",
+        ] {
+            let a = std::fs::read(whole.path().join(file)).unwrap();
+            let b = std::fs::read(parts.path().join(file)).unwrap();
+            assert!(a == b, "{file} differs after {first} then {second} threads");
+        }
+    }
+}
