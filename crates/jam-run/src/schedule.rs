@@ -178,6 +178,38 @@ mod tests {
         assert_eq!(s.jackknife_blocks(), (10, 7));
     }
 
+    /// Any one measurement due needs an observation; a checkpoint alone
+    /// does not (it needs no force evaluation with sums).
+    #[test]
+    fn each_measurement_alone_needs_an_observation() {
+        let none = Due::default();
+        assert!(!none.observes());
+        assert!(
+            !Due {
+                checkpoint: true,
+                ..none
+            }
+            .observes()
+        );
+        for due in [
+            Due {
+                sample: true,
+                ..none
+            },
+            Due { corr: true, ..none },
+            Due {
+                window: true,
+                ..none
+            },
+            Due {
+                frame: true,
+                ..none
+            },
+        ] {
+            assert!(due.observes(), "{due:?}");
+        }
+    }
+
     #[test]
     fn frames_fill_the_blocks_in_order() {
         let blocks: Vec<usize> = (0..7).map(|k| block_of(k, 7, 3)).collect();
