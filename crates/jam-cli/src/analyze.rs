@@ -1,9 +1,13 @@
 //! `jam analyze`: statics of frames written by jam or other programs, and
-//! pooled correlations of frames with velocities.
+//! pooled correlations of frames with velocities. A file is an extended-XYZ
+//! file or a LAMMPS dump, told apart by its content
+//! (docs/interop/lammps_analyze.md).
 
+use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 
 use glam::DVec2;
+use jam_core::lammps::{DumpOptions, is_dump, read_dump};
 use jam_core::{
     CellGridForces, CoreError, ForceField, Harmonic, LeesEdwardsBox, XyzFrame, read_frames,
 };
@@ -63,6 +67,33 @@ fn statics_of(frame: &XyzFrame) -> Result<(Statics, Vec<DVec2>), String> {
     ))
 }
 
+/// The frames of one file: a LAMMPS dump when it starts with an `ITEM:`
+/// line (`ITEM: TIMESTEP`), extended XYZ otherwise. A dump's strain is its
+/// offset over `L` and its velocities the nonaffine ones (`dump`).
+fn read_file(path: &Path, dump: &DumpOptions) -> Result<Vec<XyzFrame>, String> {
+    let file =
+        std::fs::File::open(path).map_err(|e| format!("cannot open {}: {e}", path.display()))?;
+    let mut reader = BufReader::new(file);
+    let head = reader
+        .fill_buf()
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    if head.starts_with(&[0x1f, 0x8b]) {
+        return Err(format!(
+            "{}: a gzip-compressed file; decompress it first (gunzip)",
+            path.display()
+        ));
+    }
+    let frames = if is_dump(head) {
+        read_dump(reader, dump).map_err(|e| format!("{} (LAMMPS dump): {e}", path.display()))?
+    } else {
+        read_frames(reader).map_err(|e| format!("{}: {e}", path.display()))?
+    };
+    if frames.is_empty() {
+        return Err(format!("{} holds no frame", path.display()));
+    }
+    Ok(frames)
+}
+
 /// Run the analysis, printing the statics table to stdout.
 pub fn analyze(args: &AnalyzeArgs) -> Result<String, String> {
     let mut rows: Vec<Value> = Vec::new();
@@ -76,13 +107,7 @@ pub fn analyze(args: &AnalyzeArgs) -> Result<String, String> {
     .map_err(|e| e.to_string())?;
     let mut with_velocity = 0usize;
     for path in &args.files {
-        let file = std::fs::File::open(path)
-            .map_err(|e| format!("cannot open {}: {e}", path.display()))?;
-        let frames = read_frames(std::io::BufReader::new(file))
-            .map_err(|e| format!("{}: {e}", path.display()))?;
-        if frames.is_empty() {
-            return Err(format!("{} holds no frame", path.display()));
-        }
+        let frames = read_file(path, &DumpOptions::default())?;
         for (k, frame) in frames.iter().enumerate() {
             let (s, _) =
                 statics_of(frame).map_err(|e| format!("{} frame {k}: {e}", path.display()))?;
@@ -117,7 +142,10 @@ pub fn analyze(args: &AnalyzeArgs) -> Result<String, String> {
     }
     if args.corr || args.windows {
         if with_velocity == 0 {
-            return Err("--corr/--windows need frames with velocities (a velo column)".into());
+            return Err(
+                "--corr/--windows need frames with velocities (a velo column, or vx vy in a LAMMPS dump)"
+                    .into(),
+            );
         }
         let out = args.out.clone().unwrap_or_else(|| PathBuf::from("."));
         std::fs::create_dir_all(&out)
