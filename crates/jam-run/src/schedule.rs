@@ -115,7 +115,7 @@ impl Schedule {
             sample: after && step.is_multiple_of(self.sample),
             corr: after && step.is_multiple_of(self.corr),
             window: after && step.is_multiple_of(self.window),
-            frame: self.frames > 0 && step.is_multiple_of(self.frames),
+            frame: self.frames != 0 && step.is_multiple_of(self.frames),
             checkpoint: step.is_multiple_of(self.checkpoint) || step == self.total,
         }
     }
