@@ -40,6 +40,9 @@ enum Command {
     Fit(FitCli),
     /// Time steps in a sheared steady state and print one JSON line.
     Bench(BenchCli),
+    /// Merge finished replicas of one state point: pooled correlations, fit
+    /// and statics with errors from the spread between replicas.
+    Merge(MergeCli),
 }
 
 /// The physics and measurement parameters shared by run and sweep.
@@ -225,6 +228,15 @@ struct BenchCli {
     save: Option<PathBuf>,
 }
 
+#[derive(Args)]
+struct MergeCli {
+    /// Output directory of the merge (created; must not hold a run).
+    out: PathBuf,
+    /// Run directories of the replicas (finished runs of one state point, at least 2).
+    #[arg(required = true, num_args = 1..)]
+    dirs: Vec<PathBuf>,
+}
+
 fn config(p: &Physics, phi: f64, rate: f64) -> RunConfig {
     RunConfig {
         n: p.n,
@@ -345,6 +357,10 @@ fn main() -> ExitCode {
             save: a.save,
         })
         .map(|v| v.to_string()),
+        Command::Merge(a) => jam_run::merge::merge(&a.dirs, &a.out)
+            .map_err(|e| e.to_string())
+            .and_then(|s| serde_json::to_value(&s).map_err(|e| e.to_string()))
+            .map(|s| format!("{}\nresults in {}", pretty(&s), a.out.display())),
     };
     match result {
         Ok(text) => {
