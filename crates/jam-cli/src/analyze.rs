@@ -8,14 +8,12 @@ use std::path::{Path, PathBuf};
 
 use glam::DVec2;
 use jam_core::lammps::{DumpOptions, is_dump, read_dump};
-use jam_core::{
-    CellGridForces, CoreError, ForceField, Harmonic, LeesEdwardsBox, XyzFrame, read_frames,
-};
+use jam_core::{LeesEdwardsBox, XyzFrame, read_frames};
 use jam_corr::{
     Centres, GridSpec, LineAccumulator, LineCorrelator, WindowAccumulator, WindowCorrelator,
     WindowSpec,
 };
-use jam_observables::{STATICS_REQUEST, Statics};
+use jam_observables::Statics;
 use serde_json::{Value, json};
 
 use jam_run::files::write_atomic;
@@ -42,29 +40,9 @@ const COLUMNS: [&str; 11] = [
     "file", "frame", "E", "p", "P_xx", "P_yy", "P_xy", "sigma", "z", "z_nr", "rattlers",
 ];
 
-/// Statics of one frame, refused (as `jam run` refuses it) when the box is
-/// below two largest diameters, where the minimum image is ambiguous; the
-/// reader already refuses such files, this guards frames made otherwise.
+/// Statics of one frame: [`jam_run::analysis::frame_statics`].
 fn statics_of(frame: &XyzFrame) -> Result<(Statics, Vec<DVec2>), String> {
-    let p = &frame.particles;
-    p.validate().map_err(|e| e.to_string())?;
-    let max_diameter = p.max_diameter();
-    if frame.length < 2.0 * max_diameter {
-        return Err(CoreError::BoxTooSmall {
-            length: frame.length,
-            max_diameter,
-        }
-        .to_string());
-    }
-    let bx = LeesEdwardsBox::new(frame.length, frame.strain);
-    let mut forces = vec![DVec2::ZERO; p.len()];
-    let sums = CellGridForces::new(Harmonic::default())
-        .compute(p, &p.pos, &bx, STATICS_REQUEST, &mut forces)
-        .map_err(|e| e.to_string())?;
-    Ok((
-        Statics::from_sums(&sums, p.len(), bx.area()).map_err(|e| e.to_string())?,
-        forces,
-    ))
+    jam_run::analysis::frame_statics(frame)
 }
 
 /// The frames of one file: a LAMMPS dump when it starts with an `ITEM:`

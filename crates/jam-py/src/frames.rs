@@ -5,11 +5,8 @@ use std::fs::File;
 use std::io::{self, BufReader};
 use std::path::{Path, PathBuf};
 
-use jam_core::{
-    CellGridForces, CoreError, DVec2, ForceField, Harmonic, LeesEdwardsBox, XyzError, XyzFrame,
-    read_frames as read_xyz,
-};
-use jam_observables::{STATICS_REQUEST, Statics};
+use jam_core::{XyzError, XyzFrame, read_frames as read_xyz};
+use jam_observables::Statics;
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyPermissionError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -64,22 +61,7 @@ pub fn load(path: &Path) -> Result<Vec<XyzFrame>, FramesError> {
 /// # Errors
 /// One line naming what is wrong with the frame.
 pub fn statics_of(frame: &XyzFrame) -> Result<Statics, String> {
-    let p = &frame.particles;
-    p.validate().map_err(|e| e.to_string())?;
-    let max_diameter = p.max_diameter();
-    if frame.length < 2.0 * max_diameter {
-        return Err(CoreError::BoxTooSmall {
-            length: frame.length,
-            max_diameter,
-        }
-        .to_string());
-    }
-    let bx = LeesEdwardsBox::new(frame.length, frame.strain);
-    let mut forces = vec![DVec2::ZERO; p.len()];
-    let sums = CellGridForces::new(Harmonic::default())
-        .compute(p, &p.pos, &bx, STATICS_REQUEST, &mut forces)
-        .map_err(|e| e.to_string())?;
-    Statics::from_sums(&sums, p.len(), bx.area()).map_err(|e| e.to_string())
+    jam_run::analysis::frame_statics(frame).map(|(s, _)| s)
 }
 
 /// One frame as a dict of Python objects.

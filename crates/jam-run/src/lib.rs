@@ -22,6 +22,7 @@
 //! # Ok::<(), jam_run::RunError>(())
 //! ```
 
+pub mod analysis;
 pub mod checkpoint;
 pub mod config;
 pub mod files;
