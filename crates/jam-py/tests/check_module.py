@@ -6,6 +6,7 @@ directory for the runs. Exits non-zero (an AssertionError) on any failure.
 """
 
 import _thread
+import csv
 import json
 import math
 import os
@@ -120,6 +121,15 @@ assert st["sigma"] == -st["P_xy"]
 assert st["E"] > 0 and 0 < st["z"] < 6
 assert st["z"] == 2 * st["contacts"] / 64
 assert type(st["rattlers"]) is int and 0 <= st["rattlers"] < 64
+# The run sampled the same configuration at its last step (timeseries.csv),
+# through its neighbour list rather than the cell grid: the same statics.
+with open(out / "timeseries.csv") as f:
+    last = list(csv.DictReader(f))[-1]
+assert int(last["step"]) == st["step"] == 100, last["step"]
+for key in ("E", "p", "P_xx", "P_yy", "P_xy", "sigma"):
+    assert abs(float(last[key]) - st[key]) <= 1e-10 * abs(st[key]), (key, last[key], st[key])
+assert float(last["z"]) == st["z"] and float(last["z_nr"]) == st["z_nr"]
+assert int(last["rattlers"]) == st["rattlers"]
 
 # --- file errors.
 raises(FileNotFoundError, lambda: jam.read_frames(work / "missing.xyz"), "missing.xyz")
