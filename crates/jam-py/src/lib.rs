@@ -10,8 +10,9 @@
 //!
 //! The Rust crate is `jam_py` (the root package already owns the crate name
 //! `jam`); the Python module it defines is `jam` (`PyInit_jam`). Build it
-//! with `maturin develop -m crates/jam-py/Cargo.toml`, or copy the cdylib
-//! built by cargo (`target/*/libjam_py.so`) to `jam.abi3.so` on `sys.path`.
+//! with `maturin develop --release -m crates/jam-py/Cargo.toml`, or copy
+//! the cdylib built by `cargo build --release -p jam-py`
+//! (`target/release/libjam_py.so`) to `jam.abi3.so` on `sys.path`.
 //!
 //! Every error becomes a Python exception (`ValueError` for bad input,
 //! `RuntimeError` for a failed run, `OSError` and its subclasses for files).
