@@ -112,21 +112,15 @@ pub fn read_dump<R: BufRead>(r: R, options: &DumpOptions) -> Result<Vec<XyzFrame
 }
 
 fn parse_err(line: usize, expected: impl Into<String>, found: &str) -> DumpError {
-    let mut found: String = found.chars().take(60).collect();
-    if found.is_empty() {
-        found = "nothing".into();
-    }
     DumpError::Parse {
         line,
         expected: expected.into(),
-        found,
+        found: crate::text::shown(found),
     }
 }
 
 fn parse_f64(s: &str, line: usize, what: &str) -> Result<f64, DumpError> {
-    s.parse::<f64>()
-        .ok()
-        .filter(|v| v.is_finite())
+    crate::text::finite_f64(s)
         .ok_or_else(|| parse_err(line, format!("a finite number for {what}"), s))
 }
 

@@ -29,6 +29,7 @@ pub mod pair;
 pub mod particles;
 pub mod reduce;
 pub mod spin;
+mod text;
 pub mod xyz;
 
 pub use cells::{CellGrid, CellGridForces};

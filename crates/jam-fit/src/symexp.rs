@@ -360,7 +360,7 @@ struct Face {
     lengths: &'static [usize],
 }
 
-const EXP2_SPEC: Spec = Spec {
+const EXP2_MODEL: Spec = Spec {
     bases: &EXP2_BASES,
     nonneg: &[true, true],
     faces: &[
@@ -377,7 +377,7 @@ const EXP2_SPEC: Spec = Spec {
     ],
     significance: Some((0, "b")),
 };
-const EXP1_SPEC: Spec = Spec {
+const EXP1_MODEL: Spec = Spec {
     bases: &EXP1_BASES,
     nonneg: &[true, false],
     faces: &[Face {
@@ -935,7 +935,7 @@ pub fn fit_exp2(
     // internal order: a, b, ln xi, ln ell -> fields a, xi, b, ell
     Ok(fit_generic(
         &d,
-        &EXP2_SPEC,
+        &EXP2_MODEL,
         &[(0, false), (2, true), (1, false), (3, true)],
         range,
     ))
@@ -968,7 +968,7 @@ pub fn fit_exp1(
     // internal order: a, b_bar, ln xi -> fields a, xi, b_bar
     Ok(fit_generic(
         &d,
-        &EXP1_SPEC,
+        &EXP1_MODEL,
         &[(0, false), (2, true), (1, false)],
         range,
     ))

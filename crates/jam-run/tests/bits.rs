@@ -31,10 +31,9 @@ fn numbers(csv: &str) -> Vec<f64> {
         .collect()
 }
 
-#[test]
-fn a_fixed_run_keeps_its_bits() {
-    let dir = tempfile::tempdir().unwrap();
-    let config = RunConfig {
+/// The pinned run: N = 256 at 1e-2, 0.4 strain with 0.1 of transient.
+fn fixed_run() -> RunConfig {
+    RunConfig {
         n: 256,
         rate: 1e-2,
         transient: 0.1,
@@ -43,7 +42,13 @@ fn a_fixed_run_keeps_its_bits() {
         window_every: Some(0.1),
         checkpoint_every: 0.1,
         ..RunConfig::default()
-    };
+    }
+}
+
+#[test]
+fn a_fixed_run_keeps_its_bits() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = fixed_run();
     let opts = RunOptions {
         out: dir.path().to_path_buf(),
         ..RunOptions::default()
@@ -88,16 +93,7 @@ fn a_resume_on_another_thread_count_keeps_the_bits() {
             .build()
             .unwrap()
     };
-    let config = RunConfig {
-        n: 256,
-        rate: 1e-2,
-        transient: 0.1,
-        strain: 0.4,
-        corr_every: 0.02,
-        window_every: Some(0.1),
-        checkpoint_every: 0.1,
-        ..RunConfig::default()
-    };
+    let config = fixed_run();
     let whole = tempfile::tempdir().unwrap();
     pool(1).install(|| jam_run::start(config.clone(), &RunOptions::new(whole.path())).unwrap());
     for (first, second) in [(2, 1), (1, 3)] {
