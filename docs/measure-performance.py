@@ -17,7 +17,8 @@ for line in sys.stdin:
     ratios = [e / ((lam[k] + lam[k + 1]) / 2) for k, e in enumerate(eul)]
     h = d["jam_heun"]
     lmean = statistics.mean(lam)
-    lreb = 1000 * d["lammps"][0]["neighbour_builds_total"] / (2 * d["lammps"][0]["steps"])
+    # LAMMPS prints the builds of each run command: these are the timed steps.
+    lreb = 1000 * d["lammps"][0]["neighbour_builds_total"] / d["lammps"][0]["steps"]
     best[(d["n"], d["threads"])] = (max(eul), max(lam))
     print(f"| {d['n']} | {d['threads']} | {' / '.join(f'{x:.3g}' for x in lam)} | "
           f"{' / '.join(f'{x:.3g}' for x in eul)} | **{statistics.median(ratios):.2f}** "
