@@ -3,17 +3,13 @@
 //! file or a LAMMPS dump, told apart by its content
 //! (docs/interop/lammps_analyze.md).
 
-use std::io::{BufRead, BufReader};
+use std::io::BufReader;
 use std::path::{Path, PathBuf};
 
 use glam::DVec2;
-use jam_core::lammps::{DumpOptions, is_dump, read_dump};
-use jam_core::{LeesEdwardsBox, XyzFrame, read_frames};
-use jam_corr::{
-    Centres, GridSpec, LineAccumulator, LineCorrelator, WindowAccumulator, WindowCorrelator,
-    WindowSpec,
-};
+use jam_core::XyzFrame;
 use jam_observables::Statics;
+use jam_run::analysis::FrameCorrelations;
 use serde_json::{Value, json};
 
 use jam_run::files::write_atomic;
@@ -45,27 +41,17 @@ fn statics_of(frame: &XyzFrame) -> Result<(Statics, Vec<DVec2>), String> {
     jam_run::analysis::frame_statics(frame)
 }
 
-/// The frames of one file: a LAMMPS dump when it starts with an `ITEM:`
-/// line (`ITEM: TIMESTEP`), extended XYZ otherwise. A dump's strain is its
-/// offset over `L` and its velocities the nonaffine ones (`dump`).
-fn read_file(path: &Path, dump: &DumpOptions) -> Result<Vec<XyzFrame>, String> {
+/// The frames of one file: [`jam_run::analysis::read_stored_frames`] (a
+/// LAMMPS dump when it starts with an `ITEM:` line, extended XYZ otherwise).
+fn read_file(path: &Path) -> Result<Vec<XyzFrame>, String> {
+    use jam_run::analysis::{StoredFramesError as E, read_stored_frames};
     let file =
         std::fs::File::open(path).map_err(|e| format!("cannot open {}: {e}", path.display()))?;
-    let mut reader = BufReader::new(file);
-    let head = reader
-        .fill_buf()
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    if head.starts_with(&[0x1f, 0x8b]) {
-        return Err(format!(
-            "{}: a gzip-compressed file; decompress it first (gunzip)",
-            path.display()
-        ));
-    }
-    let frames = if is_dump(head) {
-        read_dump(reader, dump).map_err(|e| format!("{} (LAMMPS dump): {e}", path.display()))?
-    } else {
-        read_frames(reader).map_err(|e| format!("{}: {e}", path.display()))?
-    };
+    let frames = read_stored_frames(BufReader::new(file)).map_err(|e| match e {
+        E::Io(e) => format!("cannot read {}: {e}", path.display()),
+        E::Dump(e) => format!("{} (LAMMPS dump): {e}", path.display()),
+        e => format!("{}: {e}", path.display()),
+    })?;
     if frames.is_empty() {
         return Err(format!("{} holds no frame", path.display()));
     }
@@ -75,17 +61,9 @@ fn read_file(path: &Path, dump: &DumpOptions) -> Result<Vec<XyzFrame>, String> {
 /// Run the analysis, printing the statics table to stdout.
 pub fn analyze(args: &AnalyzeArgs) -> Result<String, String> {
     let mut rows: Vec<Value> = Vec::new();
-    let mut line_acc = LineAccumulator::new();
-    let mut win_acc = WindowAccumulator::new();
-    let mut line = LineCorrelator::new(GridSpec::with_h_max(args.grid_h));
-    let mut win = WindowCorrelator::new(WindowSpec {
-        dr: 1.0,
-        centres: Centres::Grid(args.centres),
-    })
-    .map_err(|e| e.to_string())?;
-    let mut with_velocity = 0usize;
+    let mut pooled = FrameCorrelations::new(args.grid_h, args.centres, args.corr, args.windows)?;
     for path in &args.files {
-        let frames = read_file(path, &DumpOptions::default())?;
+        let frames = read_file(path)?;
         for (k, frame) in frames.iter().enumerate() {
             let (s, _) =
                 statics_of(frame).map_err(|e| format!("{} frame {k}: {e}", path.display()))?;
@@ -95,31 +73,13 @@ pub fn analyze(args: &AnalyzeArgs) -> Result<String, String> {
                 "P_xx": s.pressure_tensor[0][0], "P_yy": s.pressure_tensor[1][1], "P_xy": s.pressure_tensor[0][1],
                 "sigma": s.shear_stress, "z": s.z, "z_nr": s.z_nr, "rattlers": s.rattlers,
             }));
-            if (args.corr || args.windows)
-                && let Some(v) = &frame.velocity
-            {
-                let bx = LeesEdwardsBox::new(frame.length, frame.strain);
-                let dv: Vec<DVec2> = frame
-                    .particles
-                    .pos
-                    .iter()
-                    .zip(v)
-                    .map(|(p, v)| *v - bx.affine_velocity(frame.shear_rate, bx.wrap(*p).y))
-                    .collect();
-                if args.corr {
-                    line.add_frame(&mut line_acc, &frame.particles.pos, &dv, &bx)
-                        .map_err(|e| e.to_string())?;
-                }
-                if args.windows {
-                    win.add_frame(&mut win_acc, &frame.particles.pos, &dv, &bx)
-                        .map_err(|e| e.to_string())?;
-                }
-                with_velocity += 1;
+            if args.corr || args.windows {
+                pooled.add(frame)?;
             }
         }
     }
     if args.corr || args.windows {
-        if with_velocity == 0 {
+        if pooled.frames() == 0 {
             return Err(
                 "--corr/--windows need frames with velocities (a velo column, or vx vy in a LAMMPS dump)"
                     .into(),
@@ -129,11 +89,11 @@ pub fn analyze(args: &AnalyzeArgs) -> Result<String, String> {
         std::fs::create_dir_all(&out)
             .map_err(|e| format!("cannot create {}: {e}", out.display()))?;
         if args.corr {
-            let r = line_acc.result().map_err(|e| e.to_string())?;
+            let r = pooled.line()?;
             write_atomic(&Path::new(&out).join("corr.csv"), |w| r.to_csv(w))?;
         }
         if args.windows {
-            let r = win_acc.result().map_err(|e| e.to_string())?;
+            let r = pooled.windows()?;
             write_atomic(&Path::new(&out).join("windows.csv"), |w| r.to_csv(w))?;
         }
     }

@@ -118,3 +118,30 @@ pub fn object(value: Value, what: &str) -> PyResult<Map<String, Value>> {
         ))),
     }
 }
+
+/// A one-dimensional sequence of numbers as `f64`s: a list or tuple of
+/// numbers (no numpy needed), or anything numpy turns into a 1-D `float64`
+/// array (arrays of any real dtype included); `what` names it in errors.
+///
+/// # Errors
+/// `ValueError` naming `what` when it is neither.
+pub fn floats(what: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    use numpy::{AllowTypeChange, PyArrayLike1};
+    use pyo3::types::PyTuple;
+    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
+        return obj
+            .extract::<Vec<f64>>()
+            .map_err(|_| PyValueError::new_err(format!("{what} must be a sequence of numbers")));
+    }
+    if obj.py().import("numpy").is_err() {
+        return Err(PyValueError::new_err(format!(
+            "{what} must be a list of numbers (numpy, for arrays, cannot be imported)"
+        )));
+    }
+    let array: PyArrayLike1<'_, f64, AllowTypeChange> = obj.extract().map_err(|e| {
+        PyValueError::new_err(format!(
+            "{what} must be a one-dimensional array or sequence of numbers ({e})"
+        ))
+    })?;
+    Ok(array.as_array().to_vec())
+}

@@ -6,7 +6,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use serde_json::Value;
 
-use crate::convert::{json_to_py, object};
+use crate::convert::{floats, json_to_py, object};
 
 /// The outcome as the dict `jam.fit` returns: the chosen model's report at
 /// the top level, `model`, and the whole protocol under `outcome`.
@@ -51,6 +51,7 @@ pub fn fit_value(x: &[f64], g: &[f64], length: f64, sigma: Option<&[f64]>) -> Py
 /// from x = 2 to 0.8 x_min (x_min the interior minimum of g) or L/4.
 ///
 /// x: distances in small diameters d_s, strictly increasing, finite;
+/// x, g and sigma are numpy arrays or lists of numbers;
 /// g: the correlation at each x (any normalisation, e.g. g(0) = 1); L: box
 /// side in d_s (the `L` of summary.json or of a frame); sigma: optional
 /// standard errors of g, one per point (without them the errors are
@@ -81,11 +82,83 @@ pub fn fit_value(x: &[f64], g: &[f64], length: f64, sigma: Option<&[f64]>) -> Py
 #[allow(non_snake_case)] // `L` is the physicist's name of the box side.
 pub fn fit<'py>(
     py: Python<'py>,
-    x: Vec<f64>,
-    g: Vec<f64>,
+    x: &Bound<'py, PyAny>,
+    g: &Bound<'py, PyAny>,
     L: f64,
-    sigma: Option<Vec<f64>>,
+    sigma: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let x = floats("x", x)?;
+    let g = floats("g", g)?;
+    let sigma = match sigma {
+        Some(s) if !s.is_none() => Some(floats("sigma", s)?),
+        _ => None,
+    };
     let value = py.detach(|| fit_value(&x, &g, L, sigma.as_deref()))?;
+    json_to_py(py, &value)
+}
+
+/// Fit a power law y = c x^a by weighted least squares in log-log
+/// (jam_fit::fit_power, what `jam fit --model power` and `jam sweep` use:
+/// xi, eta against the rate). x and y are positive, as numpy arrays or
+/// lists, in any order (sorted by x first); sigma: optional standard
+/// errors of y (without them the errors are scaled by chi^2/dof).
+///
+/// Returns a dict: params {c, a}, stderr {c, a} (None where infinite),
+/// status (list of reasons it is ill-determined, [] when determined),
+/// chi2_per_dof, n_points, range (the x range), scaled_by_chi2,
+/// error_source.
+///
+/// Raises ValueError for bad input (lengths that differ, a value that is
+/// not positive and finite, fewer than 3 points).
+#[pyfunction]
+#[pyo3(signature = (x, y, sigma = None))]
+pub fn power_law<'py>(
+    py: Python<'py>,
+    x: &Bound<'py, PyAny>,
+    y: &Bound<'py, PyAny>,
+    sigma: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let x = floats("x", x)?;
+    let y = floats("y", y)?;
+    let sigma = match sigma {
+        Some(s) if !s.is_none() => Some(floats("sigma", s)?),
+        _ => None,
+    };
+    if x.len() != y.len() || sigma.as_ref().is_some_and(|s| s.len() != x.len()) {
+        return Err(PyValueError::new_err(format!(
+            "x, y (and sigma) must have the same length, got {} and {}{}",
+            x.len(),
+            y.len(),
+            sigma
+                .as_ref()
+                .map(|s| format!(" and {}", s.len()))
+                .unwrap_or_default()
+        )));
+    }
+    let mut order: Vec<usize> = (0..x.len()).collect();
+    order.sort_by(|&a, &b| x[a].total_cmp(&x[b]));
+    let pick = |v: &[f64]| order.iter().map(|&k| v[k]).collect::<Vec<f64>>();
+    let (xs, ys) = (pick(&x), pick(&y));
+    let ss = sigma.as_deref().map(pick);
+    let r = py
+        .detach(|| jam_fit::fit_power(&xs, &ys, ss.as_deref()))
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let finite = |v: f64| {
+        if v.is_finite() {
+            Value::from(v)
+        } else {
+            Value::Null
+        }
+    };
+    let value = serde_json::json!({
+        "params": {"c": r.params.c, "a": r.params.a},
+        "stderr": {"c": finite(r.stderr.c), "a": finite(r.stderr.a)},
+        "status": jam_run::fitting::status_json(&r.status),
+        "chi2_per_dof": finite(r.chi2_per_dof),
+        "n_points": r.n_points,
+        "range": [r.range.0, r.range.1],
+        "scaled_by_chi2": r.scaled_by_chi2,
+        "error_source": format!("{:?}", r.error_source),
+    });
     json_to_py(py, &value)
 }

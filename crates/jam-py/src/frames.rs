@@ -1,13 +1,18 @@
-//! `jam.read_frames` and `jam.statics`: extended-XYZ frames and their
-//! statics, read and computed with the GIL released.
+//! `jam.read_frames` and `jam.statics`: stored frames (extended XYZ or
+//! LAMMPS dumps) and their statics, read and computed with the GIL released;
+//! per-particle values as numpy arrays.
 
 use std::fs::File;
 use std::io::{self, BufReader};
 use std::path::{Path, PathBuf};
 
-use jam_core::{XyzError, XyzFrame, read_frames as read_xyz};
+use jam_core::XyzFrame;
 use jam_observables::Statics;
-use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyPermissionError, PyValueError};
+use jam_run::analysis::{StoredFramesError, read_stored_frames};
+use numpy::PyArray1;
+use pyo3::exceptions::{
+    PyFileNotFoundError, PyImportError, PyOSError, PyPermissionError, PyValueError,
+};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -18,7 +23,7 @@ pub enum FramesError {
     /// The file could not be opened.
     Open(PathBuf, io::Error),
     /// It could not be read or parsed.
-    Read(PathBuf, XyzError),
+    Read(PathBuf, StoredFramesError),
     /// Frame `.1` has no statics (a packing jam's model cannot hold).
     Statics(PathBuf, usize, String),
 }
@@ -34,8 +39,14 @@ impl From<FramesError> for PyErr {
                     _ => PyOSError::new_err(message),
                 }
             }
-            FramesError::Read(path, XyzError::Io(e)) => {
+            FramesError::Read(path, StoredFramesError::Io(e)) => {
                 PyOSError::new_err(format!("cannot read {}: {e}", path.display()))
+            }
+            FramesError::Read(path, StoredFramesError::Xyz(jam_core::XyzError::Io(e))) => {
+                PyOSError::new_err(format!("cannot read {}: {e}", path.display()))
+            }
+            FramesError::Read(path, e @ StoredFramesError::Dump(_)) => {
+                PyValueError::new_err(format!("{} (LAMMPS dump): {e}", path.display()))
             }
             FramesError::Read(path, e) => PyValueError::new_err(format!("{}: {e}", path.display())),
             FramesError::Statics(path, k, e) => {
@@ -45,13 +56,27 @@ impl From<FramesError> for PyErr {
     }
 }
 
-/// Every frame of the extended-XYZ file at `path`.
+/// Every frame of the file at `path`: extended XYZ, or a LAMMPS dump
+/// ([`read_stored_frames`], as `jam analyze` reads files).
 ///
 /// # Errors
 /// [`FramesError::Open`] or [`FramesError::Read`].
 pub fn load(path: &Path) -> Result<Vec<XyzFrame>, FramesError> {
     let file = File::open(path).map_err(|e| FramesError::Open(path.to_owned(), e))?;
-    read_xyz(BufReader::new(file)).map_err(|e| FramesError::Read(path.to_owned(), e))
+    read_stored_frames(BufReader::new(file)).map_err(|e| FramesError::Read(path.to_owned(), e))
+}
+
+/// `ImportError` unless numpy can be imported (rust-numpy would panic on
+/// its first array otherwise); `what` names the function.
+///
+/// # Errors
+/// When `import numpy` fails.
+pub fn require_numpy(py: Python<'_>, what: &str) -> PyResult<()> {
+    py.import("numpy").map(|_| ()).map_err(|e| {
+        PyImportError::new_err(format!(
+            "{what} returns numpy arrays, and numpy cannot be imported ({e}): pip install numpy"
+        ))
+    })
 }
 
 /// The statics of one frame, as `jam analyze` computes them: the harmonic
@@ -64,9 +89,12 @@ pub fn statics_of(frame: &XyzFrame) -> Result<Statics, String> {
     jam_run::analysis::frame_statics(frame).map(|(s, _)| s)
 }
 
-/// One frame as a dict of Python objects.
+/// One frame as a dict: scalars as Python numbers, per-particle values as
+/// numpy arrays (`float64`; `id`, `species`, `type_id` as `int64`).
 fn frame_dict<'py>(py: Python<'py>, f: &XyzFrame) -> PyResult<Bound<'py, PyDict>> {
     let p = &f.particles;
+    let floats = |v: Vec<f64>| PyArray1::from_vec(py, v);
+    let ints = |v: Vec<i64>| PyArray1::from_vec(py, v);
     let d = PyDict::new(py);
     d.set_item("n", p.len())?;
     d.set_item("L", f.length)?;
@@ -76,18 +104,17 @@ fn frame_dict<'py>(py: Python<'py>, f: &XyzFrame) -> PyResult<Bound<'py, PyDict>
     d.set_item("time", f.time)?;
     d.set_item("step", f.step)?;
     d.set_item("phi", f.phi)?;
-    d.set_item("id", PyList::new(py, p.id.iter().copied())?)?;
-    d.set_item("x", PyList::new(py, p.pos.iter().map(|q| q.x))?)?;
-    d.set_item("y", PyList::new(py, p.pos.iter().map(|q| q.y))?)?;
-    d.set_item("diameter", PyList::new(py, p.diameter.iter().copied())?)?;
-    d.set_item(
-        "species",
-        PyList::new(py, p.species.iter().map(|s| *s as u8))?,
-    )?;
+    d.set_item("id", ints(p.id.iter().map(|&i| i as i64).collect()))?;
+    d.set_item("x", floats(p.pos.iter().map(|q| q.x).collect()))?;
+    d.set_item("y", floats(p.pos.iter().map(|q| q.y).collect()))?;
+    d.set_item("diameter", floats(p.diameter.clone()))?;
+    let species: Vec<i64> = p.species.iter().map(|s| *s as i64).collect();
+    d.set_item("species", ints(species.clone()))?;
+    d.set_item("type_id", ints(species))?;
     match &f.velocity {
         Some(v) => {
-            d.set_item("vx", PyList::new(py, v.iter().map(|q| q.x))?)?;
-            d.set_item("vy", PyList::new(py, v.iter().map(|q| q.y))?)?;
+            d.set_item("vx", floats(v.iter().map(|q| q.x).collect()))?;
+            d.set_item("vy", floats(v.iter().map(|q| q.y).collect()))?;
         }
         None => {
             d.set_item("vx", py.None())?;
@@ -99,8 +126,10 @@ fn frame_dict<'py>(py: Python<'py>, f: &XyzFrame) -> PyResult<Bound<'py, PyDict>
 
 /// Read every frame of an extended-XYZ file (as jam writes them:
 /// `frames.xyz`, `checkpoint.xyz`; also files from ASE, OVITO or LAMMPS's
-/// extended-XYZ writers, docs/model.md, "Extended XYZ") and return a list
-/// with one dict per frame:
+/// extended-XYZ writers, docs/model.md, "Extended XYZ") or of a LAMMPS
+/// dump (told apart by content, as `jam analyze` does;
+/// docs/interop/lammps_analyze.md) and return a list with one dict per
+/// frame:
 ///
 /// - n: number of disks.
 /// - L: box side, in small diameters d_s.
@@ -110,22 +139,23 @@ fn frame_dict<'py>(py: Python<'py>, f: &XyzFrame) -> PyResult<Bound<'py, PyDict>
 /// - time: t, in t0 = k_d d_s^2 / k_e.
 /// - step: integer step count.
 /// - phi: packing fraction.
-/// - id: stable particle ids (int).
-/// - x, y: positions in d_s, wrapped into [0, L) as written.
+/// - id: stable particle ids (int64 array).
+/// - x, y: positions in d_s, wrapped into [0, L) as written (float64 arrays).
 /// - diameter: diameters in d_s (1 for small disks, `ratio` for big ones).
-/// - species: 0 small, 1 big.
+/// - species, type_id: 0 small, 1 big (int64 arrays; the same values).
 /// - vx, vy: full velocities v = u(y) + dv in d_s/t0, with the affine flow
 ///   u(y) = shear_rate (y - L/2) along x included; None when the file has
 ///   no velocity column.
 ///
-/// Per-particle entries are plain lists (numpy.asarray makes arrays of
-/// them). An empty file gives an empty list.
+/// Per-particle entries are numpy arrays (numpy must be installed). An
+/// empty file gives an empty list.
 ///
 /// Raises FileNotFoundError / PermissionError / OSError when the file cannot
 /// be read, ValueError naming the line and what was expected there when it
 /// is not extended XYZ jam can hold.
 #[pyfunction]
 pub fn read_frames(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyList>> {
+    require_numpy(py, "jam.read_frames")?;
     let frames = py.detach(|| load(&path))?;
     let list = PyList::empty(py);
     for f in &frames {
@@ -134,7 +164,7 @@ pub fn read_frames(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyList>>
     Ok(list)
 }
 
-/// The statics of every frame of an extended-XYZ file, as `jam analyze
+/// The statics of every frame of an extended-XYZ file or LAMMPS dump, as `jam analyze
 /// FILE --json` computes them (the harmonic contact law of the model with
 /// k_e = 1, whatever wrote the file), one dict per frame:
 ///

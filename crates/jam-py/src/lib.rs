@@ -1,11 +1,17 @@
 //! Python bindings of jam: the module `jam` (docs/python.md).
 //!
-//! - `jam.run(out, **settings)`: a run of [`jam_run::Run`] in a directory,
-//!   returning the summary as `summary.json` holds it;
-//! - `jam.read_frames(path)`: the frames of an extended-XYZ file;
+//! - `jam.run(out, observers=[...], **settings)`: a run of [`jam_run::Run`]
+//!   in a directory, with observers written in Python, returning the
+//!   summary as `summary.json` holds it;
+//! - `jam.read_frames(path)`: the frames of an extended-XYZ file or LAMMPS
+//!   dump, per-particle values as numpy arrays;
 //! - `jam.statics(path)`: their statics, as `jam analyze` computes them;
+//! - `jam.correlations(frames)`: `g_x`, `g_y`, `g(x)`, `C_rot`, `C_div`,
+//!   as `jam analyze --corr --windows` computes them;
 //! - `jam.fit(x, g, L)`: the fit protocol of a run
-//!   ([`jam_fit::Protocol::PAPER`]) on a `g(x)`;
+//!   ([`jam_fit::Protocol::PAPER`]) on a `g(x)`; `jam.power_law(x, y)`;
+//! - `jam.load_run(dir)`, `jam.load_sweep(dir)`: a run's or sweep's files
+//!   as numpy arrays (pandas optional);
 //! - `jam.defaults()`: the default settings of a run.
 //!
 //! The Rust crate is `jam_py` (the root package already owns the crate name
@@ -23,24 +29,34 @@
 #![allow(unsafe_code)]
 
 pub mod convert;
+pub mod corr;
 pub mod fit;
 pub mod frames;
+pub mod load;
+pub mod observe;
 pub mod run;
 
 /// Athermal shear-driven jamming of frictionless bidisperse disks in 2D
-/// (jam): run a sheared simulation, read its frames, compute statics, fit
-/// correlation functions. Units: small diameter d_s = 1, contact stiffness
+/// (jam): run a sheared simulation (with observers written in Python), read
+/// frames, compute statics and correlations, fit correlation functions and
+/// power laws, load run directories as numpy arrays. Units: small diameter d_s = 1, contact stiffness
 /// k_e = 1, drag k_d = 1, time t0 = k_d d_s^2 / k_e. See docs/python.md.
 #[pyo3::pymodule(name = "jam")]
 pub mod module {
     use pyo3::prelude::*;
 
     #[pymodule_export]
-    use crate::fit::fit;
+    use crate::corr::correlations;
+    #[pymodule_export]
+    use crate::fit::{fit, power_law};
     #[pymodule_export]
     use crate::frames::{read_frames, statics};
     #[pymodule_export]
-    use crate::run::{defaults, run};
+    use crate::load::{load_run, load_sweep};
+    #[pymodule_export]
+    use crate::observe::State;
+    #[pymodule_export]
+    use crate::run::{box_length, defaults, run};
 
     /// Adds `__version__` (the jam workspace version).
     #[pymodule_init]

@@ -1,5 +1,6 @@
 //! `jam.run` and `jam.defaults`: a [`jam_run::Run`] of the harmonic model
-//! from keyword settings, with the GIL released while it steps.
+//! from keyword settings, with observers written in Python
+//! ([`crate::observe`]), with the GIL released while it steps.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -14,6 +15,7 @@ use pyo3::types::PyDict;
 use serde_json::{Map, Value};
 
 use crate::convert::{json_to_py, object, py_to_json};
+use crate::observe::{PyColumn, Raised, columns};
 
 /// [`RunConfig::default`] in its serde form (the keys of `run.json`'s
 /// `config`): the settings `jam.run` accepts and their defaults.
@@ -156,6 +158,24 @@ fn python_flags(message: &str, settings: &Map<String, Value>) -> String {
 /// - from_: start from the last frame of this extended-XYZ file (a str or
 ///   a path) instead of a random packing.
 ///
+/// observers (keyword, not a setting): a list of Python objects, each with
+/// `name` (str), `measure(state)` returning a float (the column `name` of
+/// OUT/observables.csv), or a dict of floats with the keys its attribute
+/// `columns` lists (columns `name.key`), and optionally `every`, a strain
+/// interval (at least sample_every). `state` is a `jam.State`: numpy arrays
+/// x, y (wrapped positions), vx, vy (nonaffine velocities), diameter,
+/// species, id, and strain, step, time, L, shear_rate. Each observer is
+/// measured at the samples of the statics after the transient (with
+/// `every`: at the first sample at or after each multiple of `every`, and
+/// at the first sample after a resume; the rows between repeat the last
+/// value), kept in checkpoints (a resume needs the same observers) and
+/// summarised in summary.json's `observables` with a blocking error. An
+/// exception in `measure` stops the run: RuntimeError naming the observer,
+/// step and strain, with the exception as its `__cause__`; the files written
+/// so far are kept (timeseries.csv and observables.csv up to the last
+/// sample, the checkpoints), and the same call continues from the last
+/// checkpoint.
+///
 /// threads (keyword, not a setting of the run): worker threads, all cores
 /// when None (as `jam run --threads`); the results do not depend on it.
 /// The workers poll between steps: give a run no more threads than the
@@ -181,17 +201,29 @@ fn python_flags(message: &str, settings: &Map<String, Value>) -> String {
 /// wrong type or out of range; RuntimeError with jam's one-line reason when
 /// the run fails (a directory that cannot be written, an unstable step).
 #[pyfunction]
-#[pyo3(signature = (out, *, threads = None, **settings))]
+#[pyo3(signature = (out, *, threads = None, observers = None, **settings))]
 pub fn run<'py>(
     py: Python<'py>,
     out: PathBuf,
     threads: Option<usize>,
+    observers: Option<&Bound<'py, PyAny>>,
     settings: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let config = run_config(settings)?;
     if threads == Some(0) {
         return Err(PyValueError::new_err("threads must be at least 1"));
     }
+    let raised: Raised = Arc::default();
+    let observers = match observers {
+        Some(objs) if !objs.is_none() => {
+            let cols = columns(objs, config.sample_every, &raised)?;
+            if !cols.is_empty() {
+                crate::frames::require_numpy(py, "jam.run with observers (jam.State)")?;
+            }
+            cols
+        }
+        _ => Vec::new(),
+    };
     let stop = Arc::new(AtomicBool::new(false));
     let options = RunOptions {
         out: out.clone(),
@@ -199,18 +231,29 @@ pub fn run<'py>(
         stop: Some(Arc::clone(&stop)),
         progress: None,
     };
-    let (result, raised) = py.detach(|| run_watched(config, options, threads, &stop));
+    let (result, interrupted) =
+        py.detach(|| run_watched(config, options, threads, observers, &stop));
+    let observer_error = raised
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+        .take();
     match result {
         Ok(summary) => {
             let value = serde_json::to_value(&summary)
                 .map_err(|e| PyRuntimeError::new_err(format!("the summary: {e}")))?;
             json_to_py(py, &value)
         }
-        Err(Failure::Run(e @ RunError::Stopped { .. })) => Err(match raised {
+        Err(Failure::Run(e @ RunError::Stopped { .. })) => Err(match interrupted {
             Some(raised) => raised,
             None => PyRuntimeError::new_err(e.to_string()),
         }),
-        Err(Failure::Run(e)) => Err(PyRuntimeError::new_err(e.to_string())),
+        Err(Failure::Run(e)) => {
+            let err = PyRuntimeError::new_err(e.to_string());
+            if let Some(cause) = observer_error {
+                err.set_cause(py, Some(cause));
+            }
+            Err(err)
+        }
         Err(Failure::Other(e)) => Err(PyRuntimeError::new_err(e)),
     }
 }
@@ -237,6 +280,7 @@ fn run_watched(
     config: RunConfig,
     options: RunOptions,
     threads: Option<usize>,
+    observers: Vec<PyColumn>,
     stop: &AtomicBool,
 ) -> (Result<jam_run::Summary, Failure>, Option<PyErr>) {
     let (tx, rx) = mpsc::channel();
@@ -249,10 +293,11 @@ fn run_watched(
             let result = match pool.build() {
                 Ok(pool) => pool.install(|| {
                     let out = options.out.clone();
-                    Run::new(config, out)
-                        .options(options)
-                        .start_or_resume()
-                        .map_err(Failure::Run)
+                    let mut run = Run::new(config, out).options(options);
+                    for o in observers {
+                        run = run.observe(o);
+                    }
+                    run.start_or_resume().map_err(Failure::Run)
                 }),
                 Err(e) => Err(Failure::Other(format!("cannot start the thread pool: {e}"))),
             };
@@ -303,4 +348,17 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> &str {
 #[pyfunction]
 pub fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
     json_to_py(py, &Value::Object(default_settings()?))
+}
+
+/// The box side L (in d_s) of a run of n disks at packing fraction phi,
+/// ceil(n/2) small (diameter 1) and the rest big (diameter ratio):
+/// L = sqrt(pi sum d^2 / (4 phi)), the formula `jam run` builds its box
+/// with (jam_core::Bidisperse::box_length; docs/model.md, "Particles and
+/// box"). Runs since jam records L also have it in summary.json and run.json.
+#[pyfunction]
+#[pyo3(signature = (n, phi, ratio = 1.4))]
+pub fn box_length(n: usize, phi: f64, ratio: f64) -> PyResult<f64> {
+    let b = jam_core::Bidisperse::new(n, phi).ratio(ratio);
+    b.validate()
+        .map_err(|e| PyValueError::new_err(e.to_string()))
 }

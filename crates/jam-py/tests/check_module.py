@@ -3,6 +3,12 @@
 Usage: python3 check_module.py MODULE_DIR WORK_DIR
 MODULE_DIR holds the built module (jam.abi3.so); WORK_DIR is an empty
 directory for the runs. Exits non-zero (an AssertionError) on any failure.
+
+numpy is optional here: without it the functions that return arrays
+(read_frames, correlations, load_run, observers) must raise ImportError
+naming numpy, and the rest (run, statics, fit on lists, refusals, the GIL,
+Ctrl-C) is checked all the same; with it read_frames is checked too. The
+numpy-facing API is tested in depth by the pytest tests (run_pytest.sh).
 """
 
 import _thread
@@ -19,9 +25,16 @@ sys.path.insert(0, module_dir)
 
 import jam  # noqa: E402
 
+try:
+    import numpy  # noqa: F401
+    HAVE_NUMPY = True
+except ImportError:
+    HAVE_NUMPY = False
+
 assert pathlib.Path(jam.__file__).parent == pathlib.Path(module_dir), jam.__file__
 assert jam.__version__, "no __version__"
-for f in (jam.run, jam.read_frames, jam.statics, jam.fit, jam.defaults):
+for f in (jam.run, jam.read_frames, jam.statics, jam.fit, jam.defaults, jam.correlations,
+          jam.power_law, jam.load_run, jam.load_sweep, jam.box_length):
     assert f.__doc__ and len(f.__doc__) > 100, f"{f.__name__} has no docstring"
 
 # --- run: N = 64 to strain 0.2 at rate 1e-2 (100 Heun steps at dt = 0.2),
@@ -89,21 +102,31 @@ raises(RuntimeError, lambda: jam.run(work / "y", n=64, strain=0.2, transient=0.1
                                      from_=work / "missing.xyz"), "missing.xyz")
 
 # --- read_frames: the run's last configuration.
-frames = jam.read_frames(out / "checkpoint.xyz")
-assert len(frames) == 1, len(frames)
-frame = frames[0]
-assert frame["n"] == summary["n"] == len(frame["x"]) == len(frame["id"]), frame["n"]
-assert frame["L"] == summary["L"], (frame["L"], summary["L"])
-assert abs(frame["strain"] - 0.2) < 1e-12 and frame["step"] == 100, frame["strain"]
-assert frame["shear_rate"] == 1e-2
-assert sorted(frame["id"]) == list(range(64))
-assert set(frame["species"]) == {0, 1}
-for s, d in zip(frame["species"], frame["diameter"]):
-    assert d == (1.0 if s == 0 else 1.4), (s, d)
-assert all(0 <= v < frame["L"] for v in frame["x"] + frame["y"])
-assert 0 <= frame["lees_edwards_offset"] < frame["L"]
-assert (frame["vx"] is None) == (frame["vy"] is None)
-assert abs(frame["phi"] - 0.8433) < 1e-12, frame["phi"]
+def check_frame(frame):
+    assert frame["n"] == summary["n"] == len(frame["x"]) == len(frame["id"]), frame["n"]
+    assert frame["L"] == summary["L"], (frame["L"], summary["L"])
+    assert abs(frame["strain"] - 0.2) < 1e-12 and frame["step"] == 100, frame["strain"]
+    assert frame["shear_rate"] == 1e-2
+    assert sorted(frame["id"]) == list(range(64))
+    assert set(frame["species"]) == {0, 1}
+    for s, d in zip(frame["species"], frame["diameter"]):
+        assert d == (1.0 if s == 0 else 1.4), (s, d)
+    assert all(0 <= v < frame["L"] for v in frame["x"] + frame["y"])
+    assert 0 <= frame["lees_edwards_offset"] < frame["L"]
+    assert (frame["vx"] is None) == (frame["vy"] is None)
+    assert abs(frame["phi"] - 0.8433) < 1e-12, frame["phi"]
+
+
+if not HAVE_NUMPY:
+    raises(ImportError, lambda: jam.read_frames(out / "checkpoint.xyz"), "numpy")
+    raises(ImportError, lambda: jam.load_run(out), "numpy")
+    raises(ImportError, lambda: jam.correlations(out / "checkpoint.xyz"), "numpy")
+frames = jam.read_frames(out / "checkpoint.xyz") if HAVE_NUMPY else []
+assert len(frames) == (1 if HAVE_NUMPY else 0), len(frames)
+for frame in frames:
+    frame = {k: v.tolist() if hasattr(v, "tolist") else v for k, v in frame.items()}
+    check_frame(frame)
+
 
 # A run started from that frame keeps its box.
 from_frame = jam.run(work / "from", n=64, strain=0.2, rate=1e-2, transient=0.1,
@@ -113,7 +136,7 @@ assert from_frame["L"] == summary["L"]
 # --- statics of the same frame.
 (st,) = jam.statics(out / "checkpoint.xyz")
 t = st["pressure_tensor"]
-assert st["frame"] == 0 and st["L"] == frame["L"]
+assert st["frame"] == 0 and st["L"] == summary["L"]
 assert st["P_xx"] == t[0][0] and st["P_yy"] == t[1][1] and st["P_xy"] == t[0][1]
 assert abs(t[0][1] - t[1][0]) < 1e-12 * abs(t[0][0])
 assert st["p"] == 0.5 * (st["P_xx"] + st["P_yy"]) and st["p"] > 0
@@ -132,10 +155,12 @@ assert float(last["z"]) == st["z"] and float(last["z_nr"]) == st["z_nr"]
 assert int(last["rattlers"]) == st["rattlers"]
 
 # --- file errors.
-raises(FileNotFoundError, lambda: jam.read_frames(work / "missing.xyz"), "missing.xyz")
+raises(FileNotFoundError, lambda: jam.statics(work / "missing.xyz"), "missing.xyz")
 bad = work / "bad.xyz"
 bad.write_text("2\nnot a header\n")
-raises(ValueError, lambda: jam.read_frames(bad), "bad.xyz", "line")
+if HAVE_NUMPY:
+    raises(FileNotFoundError, lambda: jam.read_frames(work / "missing.xyz"), "missing.xyz")
+    raises(ValueError, lambda: jam.read_frames(bad), "bad.xyz", "line")
 raises(ValueError, lambda: jam.statics(bad), "bad.xyz", "line")
 
 # --- fit: exact exp2 and exp1 curves give back their parameters.
@@ -184,11 +209,11 @@ except KeyboardInterrupt:
 else:
     raise AssertionError("no KeyboardInterrupt")
 assert (long / "checkpoint.json").exists() and not (long / "summary.json").exists()
-(stopped,) = jam.read_frames(long / "checkpoint.xyz")
+(stopped,) = jam.statics(long / "checkpoint.xyz")
 assert 0 < stopped["strain"] < 20, stopped["strain"]
 resumed = jam.run(long, **settings)
 reference = jam.run(work / "reference", **settings)
 assert resumed == reference, "the resumed run differs from one never interrupted"
 assert (long / "checkpoint.xyz").read_text() == (work / "reference" / "checkpoint.xyz").read_text()
 
-print("python checks passed")
+print("python checks passed", "(with numpy)" if HAVE_NUMPY else "(without numpy: read_frames left to pytest)")

@@ -12,6 +12,11 @@
 //!
 //! The interpreter is `$PYO3_PYTHON` when set (the one PyO3 built against),
 //! else `python3`. A missing interpreter fails the test: it is not skipped.
+//! numpy is optional here: without it check_module.py checks that the
+//! array-returning functions raise `ImportError` naming numpy, and checks
+//! everything else; the numpy-facing API (arrays, observers, correlations,
+//! load_run, the stubs) is tested by the pytest tests, which
+//! `run_pytest.sh` runs against the package `pip install` builds.
 
 use std::env::consts::{DLL_PREFIX, DLL_SUFFIX};
 use std::path::{Path, PathBuf};
