@@ -5,6 +5,7 @@
 
 mod analyze;
 mod bench;
+mod campaign;
 mod control;
 mod fitcmd;
 
@@ -43,6 +44,9 @@ enum Command {
     /// Merge finished replicas of one state point: pooled correlations, fit
     /// and statics with errors from the spread between replicas.
     Merge(MergeCli),
+    /// A campaign from one TOML file, as a Slurm job array: plan, task,
+    /// status, collect (docs/cluster.md).
+    Campaign(campaign::CampaignCli),
 }
 
 /// The physics and measurement parameters shared by run and sweep.
@@ -361,6 +365,7 @@ fn main() -> ExitCode {
             .map_err(|e| e.to_string())
             .and_then(|s| serde_json::to_value(&s).map_err(|e| e.to_string()))
             .map(|s| format!("{}\nresults in {}", pretty(&s), a.out.display())),
+        Command::Campaign(a) => campaign::campaign(a),
     };
     match result {
         Ok(text) => {

@@ -23,6 +23,9 @@
 //! ```
 
 pub mod analysis;
+/// Campaigns: state points, chains of rates and replicas from one TOML
+/// file, run as the tasks of a Slurm job array, then merged and tabulated.
+pub mod campaign;
 pub mod checkpoint;
 pub mod config;
 pub mod files;

@@ -21,6 +21,7 @@
 //! # Ok::<(), jam_run::RunError>(())
 //! ```
 
+use std::collections::BTreeMap;
 use std::fs;
 use std::path::{Path, PathBuf};
 
@@ -326,6 +327,11 @@ pub struct MergedSummary {
     /// The fit of the pooled `g(x)` (the run's protocol); `*_error` from a
     /// jackknife over replicas (`error_source`, `jackknife_blocks` = `R`).
     pub fit: FitSummary,
+    /// The registered observables by name (as the runs'
+    /// [`Summary::observables`](crate::Summary::observables)), each merged
+    /// like the statics; absent when the replicas registered none.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub observables: BTreeMap<String, MergedMeasured>,
 }
 
 /// Where the errors of a merged fit come from.
@@ -392,6 +398,19 @@ fn check(replicas: &[Loaded]) -> Result<(), RunError> {
             )));
         }
     }
+    let names =
+        |l: &Loaded| -> Vec<String> { l.ck.observables.iter().map(|o| o.name.clone()).collect() };
+    for r in &replicas[1..] {
+        if names(first) != names(r) {
+            return Err(RunError::Failed(format!(
+                "{} and {} were sampled with different observables ([{}] vs [{}]): merge only replicas that registered the same ones",
+                first.dir,
+                r.dir,
+                names(first).join(", "),
+                names(r).join(", ")
+            )));
+        }
+    }
     for (i, a) in replicas.iter().enumerate() {
         for b in &replicas[i + 1..] {
             let same_dir = match (fs::canonicalize(&a.dir), fs::canonicalize(&b.dir)) {
@@ -454,6 +473,27 @@ fn shared_trajectory(a: &[SampleRow], b: &[SampleRow]) -> Option<f64> {
     });
     let first = same.next()?.strain;
     (same.count() + 1 >= SAME_STATE_SAMPLES).then_some(first)
+}
+
+/// Every registered observable (the same names in every replica, checked
+/// by [`check`]) merged across the replicas like the statics.
+fn observables(replicas: &[Loaded], dirs: &[String]) -> BTreeMap<String, MergedMeasured> {
+    let Some(first) = replicas.first() else {
+        return BTreeMap::new();
+    };
+    first
+        .ck
+        .observables
+        .iter()
+        .enumerate()
+        .map(|(k, o)| {
+            let series: Vec<Vec<f64>> = replicas
+                .iter()
+                .map(|r| r.ck.observables[k].values.clone())
+                .collect();
+            (o.name.clone(), MergedMeasured::of(&series, dirs))
+        })
+        .collect()
 }
 
 /// Pool the blocks of one replica, in block order.
@@ -601,6 +641,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergedSummary, RunError> {
         z_nr: stat(|r| r.z_nr),
         fit,
         state,
+        observables: observables(&replicas, &dir_names),
     };
     let value = serde_json::to_value(&summary).map_err(|e| e.to_string())?;
     write_json(&out.join("summary.json"), &value)?;

@@ -247,7 +247,16 @@ impl<P: PairLaw + Clone + 'static> Run<P> {
         }
         if run.exists() {
             let saved = saved_config(&run)?;
-            if saved != self.config {
+            // A run `from` a file records the file's particle count as `n`.
+            let asked = RunConfig {
+                n: if self.config.from.is_some() {
+                    saved.n
+                } else {
+                    self.config.n
+                },
+                ..self.config.clone()
+            };
+            if saved != asked {
                 return Err(RunError::Failed(format!(
                     "{} holds a run with other parameters; choose another directory",
                     self.options.out.display()
@@ -259,10 +268,13 @@ impl<P: PairLaw + Clone + 'static> Run<P> {
 
     /// A fresh run in a locked directory (also a resume of a run killed
     /// before its first checkpoint: the same parameters give the same bits).
-    fn begin(self, _lock: DirLock) -> Result<Summary, RunError> {
-        let dir = &self.options.out;
-        let _ = fs::remove_file(dir.join("frames.xyz"));
+    fn begin(mut self, _lock: DirLock) -> Result<Summary, RunError> {
+        let _ = fs::remove_file(self.options.out.join("frames.xyz"));
         let (particles, bx) = self.initial_configuration()?;
+        // A start `from` a file has the file's particles, whatever `n` said:
+        // record that count (run.json, checkpoints, summary.json).
+        self.config.n = particles.len();
+        let dir = &self.options.out;
         let acc = Accumulated {
             line_blocks: vec![LineAccumulator::new()],
             window_blocks: vec![WindowAccumulator::new()],

@@ -19,6 +19,17 @@ pub fn run_dir(out: &Path, phi: f64, rate: f64) -> PathBuf {
         .join(format!("rate-{rate:e}"))
 }
 
+/// One link of a chain: a rate with the strain and transient of its run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Link {
+    /// Shear rate.
+    pub rate: f64,
+    /// Total strain of the run, transient included.
+    pub strain: f64,
+    /// Transient before sampling (strain units).
+    pub transient: f64,
+}
+
 /// Run (or resume) the whole sweep: for every `phi`, the `rates` from the
 /// largest to the smallest, each run starting from the previous rate's last
 /// configuration, in `out/phi-PHI/rate-RATE`; then `sweep.csv`,
@@ -42,39 +53,84 @@ pub fn sweep(
             "--rates and --phis need at least one value each".into(),
         ));
     }
-    let mut rates = rates.to_vec();
-    rates.sort_by(|a, b| b.abs().total_cmp(&a.abs()));
+    let links: Vec<Link> = rates
+        .iter()
+        .map(|&rate| Link {
+            rate,
+            strain: base.strain,
+            transient: base.transient,
+        })
+        .collect();
     let mut rows = Vec::new();
     for &phi in phis {
-        let mut from = base.from.clone();
-        for &rate in &rates {
-            let dir = run_dir(out, phi, rate);
-            let opts = RunOptions {
-                out: dir.clone(),
-                ..opts.clone()
-            };
-            let wanted = RunConfig {
-                phi,
-                rate,
-                from: from.clone(),
-                ..base.clone()
-            };
-            same_parameters(&dir, &wanted)?;
-            let summary: Value = if dir.join("summary.json").exists() {
-                read_json(&dir.join("summary.json"))?
-            } else if dir.join("checkpoint.json").exists() || dir.join("run.json").exists() {
-                // A run.json without a checkpoint is a run killed before its
-                // first checkpoint: resume starts it over with its saved
-                // parameters (the same bits).
-                to_value(&run::resume(&opts)?)?
-            } else {
-                to_value(&run::start(wanted, &opts)?)?
-            };
-            from = Some(dir.join("checkpoint.xyz").display().to_string());
+        for (rate, summary) in chain(base, phi, &links, out, opts)? {
             rows.push((phi, rate, summary));
         }
     }
     Ok(write_outputs(out, &rows)?)
+}
+
+/// The links of a chain in the order they run: from the largest |rate| to
+/// the smallest (each starts from the previous one's final configuration).
+pub fn chain_order(links: &[Link]) -> Vec<Link> {
+    let mut links = links.to_vec();
+    links.sort_by(|a, b| b.rate.abs().total_cmp(&a.rate.abs()));
+    links
+}
+
+/// Run (or resume) one chain of `phi` in `out/phi-PHI/rate-RATE`
+/// ([`run_dir`]): the links in [`chain_order`], the first from `base.from`
+/// (or `base.seed`'s random start), each later one from the previous run's
+/// `checkpoint.xyz`. A finished run (`summary.json`) is read, not re-run;
+/// an interrupted one (a `checkpoint.json` or a `run.json`) is resumed.
+/// Returns each link's rate and summary, in running order.
+///
+/// # Errors
+/// As [`run::start`]; also when a rate's directory holds a run with other
+/// parameters.
+pub fn chain(
+    base: &RunConfig,
+    phi: f64,
+    links: &[Link],
+    out: &Path,
+    opts: &RunOptions,
+) -> Result<Vec<(f64, Value)>, RunError> {
+    let mut rows = Vec::new();
+    let mut from = base.from.clone();
+    for link in chain_order(links) {
+        let Link {
+            rate,
+            strain,
+            transient,
+        } = link;
+        let dir = run_dir(out, phi, rate);
+        let opts = RunOptions {
+            out: dir.clone(),
+            ..opts.clone()
+        };
+        let wanted = RunConfig {
+            phi,
+            rate,
+            strain,
+            transient,
+            from: from.clone(),
+            ..base.clone()
+        };
+        same_parameters(&dir, &wanted)?;
+        let summary: Value = if dir.join("summary.json").exists() {
+            read_json(&dir.join("summary.json"))?
+        } else if dir.join("checkpoint.json").exists() || dir.join("run.json").exists() {
+            // A run.json without a checkpoint is a run killed before its
+            // first checkpoint: resume starts it over with its saved
+            // parameters (the same bits).
+            to_value(&run::resume(&opts)?)?
+        } else {
+            to_value(&run::start(wanted, &opts)?)?
+        };
+        from = Some(dir.join("checkpoint.xyz").display().to_string());
+        rows.push((rate, summary));
+    }
+    Ok(rows)
 }
 
 /// A summary as JSON: the sweep tabulates summaries of this jam and those
@@ -94,10 +150,15 @@ fn same_parameters(dir: &Path, wanted: &RunConfig) -> Result<(), String> {
     }
     let saved: Value = read_json(&path)?;
     let mut saved = saved.get("config").cloned().unwrap_or(Value::Null);
+    let from_file = wanted.from.is_some();
     let mut wanted = serde_json::to_value(wanted).map_err(|e| e.to_string())?;
     for v in [&mut saved, &mut wanted] {
         if let Some(map) = v.as_object_mut() {
             map.remove("from");
+            // A run from a file records the file's particle count.
+            if from_file {
+                map.remove("n");
+            }
             // Runs from before `window_every` took windows at every
             // correlation frame: the same as asking for that interval.
             if !map.contains_key("window_every")
@@ -141,9 +202,10 @@ fn get(v: &Value, path: &[&str]) -> Option<f64> {
     cur.as_f64()
 }
 
-/// `sweep.csv`: one row per run, the means and fitted lengths with their
-/// errors and start systematics.
-fn write_table(out: &Path, rows: &[(f64, f64, Value)]) -> Result<(), String> {
+/// A table of runs (`sweep.csv`, `campaign.csv`) at `path`: one row per
+/// `(phi, rate, summary)`, the means and fitted lengths with their errors
+/// and start systematics. A merged summary has the same keys.
+pub(crate) fn write_table(path: &Path, rows: &[(f64, f64, Value)]) -> Result<(), String> {
     let cols: [(&str, &[&str]); 17] = [
         ("E", &["E", "mean"]),
         ("E_err", &["E", "error"]),
@@ -182,7 +244,7 @@ fn write_table(out: &Path, rows: &[(f64, f64, Value)]) -> Result<(), String> {
         }
         csv.push('\n');
     }
-    write_atomic(&out.join("sweep.csv"), |w| w.write_all(csv.as_bytes()))?;
+    write_atomic(path, |w| w.write_all(csv.as_bytes()))?;
     Ok(())
 }
 
@@ -229,7 +291,16 @@ const POWER_LAWS: [PowerLaw; 5] = [
 ];
 
 fn write_outputs(out: &Path, rows: &[(f64, f64, Value)]) -> Result<Value, String> {
-    write_table(out, rows)?;
+    write_table(&out.join("sweep.csv"), rows)?;
+    let fits = power_laws(out, rows)?;
+    let result = json!({ "runs": rows.iter().map(|(phi, rate, s)| json!({"phi": phi, "rate": rate, "summary": s})).collect::<Vec<_>>(), "power_laws": fits });
+    write_json(&out.join("sweep.json"), &result)?;
+    Ok(json!({ "power_laws": result["power_laws"].clone() }))
+}
+
+/// Every power law of [`POWER_LAWS`] per `phi` over `rows` (`(phi, rate,
+/// summary)`), plotted in `out` as `NAME-vs-AGAINST-phi-PHI.svg`.
+pub(crate) fn power_laws(out: &Path, rows: &[(f64, f64, Value)]) -> Result<Vec<Value>, String> {
     // Power laws per phi: quantity against |rate| (and p/rate against xi).
     let mut fits = Vec::new();
     let mut phis: Vec<f64> = rows.iter().map(|r| r.0).collect();
@@ -240,9 +311,7 @@ fn write_outputs(out: &Path, rows: &[(f64, f64, Value)]) -> Result<Value, String
             fits.push(power_law(out, phi, &sel, law)?);
         }
     }
-    let result = json!({ "runs": rows.iter().map(|(phi, rate, s)| json!({"phi": phi, "rate": rate, "summary": s})).collect::<Vec<_>>(), "power_laws": fits });
-    write_json(&out.join("sweep.json"), &result)?;
-    Ok(json!({ "power_laws": result["power_laws"].clone() }))
+    Ok(fits)
 }
 
 /// Fit one power law over the runs `sel` of one `phi`, with the start's
