@@ -21,6 +21,11 @@
 # between sets and runs (the workspace crates are rebuilt, as they must be).
 # Never pass --in-place: it would mutate files other people are building.
 #
+# The tests run are the package's unit and integration tests
+# (cargo test --lib --tests); its doctests are left out: they compile one
+# program each, which took jam-core's suite from about 1 to 4.6 minutes per
+# mutant here.
+#
 # Measured on the 2-core development machine shared with other builds
 # (load 4-8), warm dependency cache: about 30 s per jam-fit mutant and
 # 60-90 s per jam-core mutant (build + tests); the sets below hold about
@@ -97,7 +102,8 @@ for s in "${sets[@]}"; do
   # Exit status 2 means missed mutants, 3 timeouts: report, carry on.
   set +e
   cargo mutants -d "$src" -p "$pkg" -f "$file" --re "$re" -j 1 \
-    --timeout 300 --build-timeout 900 -o "$out"
+    --timeout 300 --build-timeout 900 -o "$out" \
+    --cargo-test-arg=--lib --cargo-test-arg=--tests
   rc=$?
   set -e
   echo "== $name: exit $rc after $(( $(date +%s) - start )) s;" \
