@@ -27,9 +27,31 @@ proptest! {
         let y: Vec<f64> = ys.iter().map(|v| v * 10f64.powi(scale)).collect();
         let s = vec![10f64.powi(scale); n];
         let sig = with_sigma.then_some(s.as_slice());
-        check(&fit_exp2(&x, &y, sig, l, None));
-        check(&fit_exp1(&x, &y, sig, l, None));
-        if let Ok(o) = fit_protocol(&x, &y, sig, l) {
+        // The input is valid (finite, x increasing, sigmas positive, at
+        // least 49 points in the default range (2, L/2)): every fit must
+        // return a report, whatever the data look like; only its verdict
+        // may say that the data do not determine the model.
+        let e2 = fit_exp2(&x, &y, sig, l, None);
+        prop_assert!(e2.is_ok(), "{:?}", e2.err());
+        check(&e2);
+        let e1 = fit_exp1(&x, &y, sig, l, None);
+        prop_assert!(e1.is_ok(), "{:?}", e1.err());
+        check(&e1);
+        // The protocol's exp1 fall-back fits a range cut at the minimum of
+        // g, which on arbitrary data may hold fewer than exp1's 4 points or
+        // end below x = 2: those errors, and no other, are allowed.
+        let o = fit_protocol(&x, &y, sig, l);
+        prop_assert!(
+            matches!(
+                o,
+                Ok(_)
+                    | Err(FitError::TooFewPoints { model: "exp1", .. })
+                    | Err(FitError::InvalidRange { .. })
+            ),
+            "{:?}",
+            o.err()
+        );
+        if let Ok(o) = o {
             check(&Ok(o.exp2));
             if let Some(e1) = o.exp1 {
                 check(&Ok(e1));
@@ -42,7 +64,9 @@ proptest! {
         ys in proptest::collection::vec(1e-6f64..1e6, 3..12),
     ) {
         let x: Vec<f64> = (1..=ys.len()).map(|k| k as f64).collect();
-        check(&fit_power(&x, &ys, None));
+        let r = fit_power(&x, &ys, None);
+        prop_assert!(r.is_ok(), "{:?}", r.err());
+        check(&r);
     }
 }
 
@@ -55,11 +79,31 @@ fn degenerate_inputs() {
         vec![1.0; x.len()],
         x.iter().map(|v| -v).collect(),
     ] {
-        check(&fit_exp2(&x, &y, None, l, None));
-        check(&fit_exp1(&x, &y, None, l, None));
-        let o = fit_protocol(&x, &y, None, l);
-        if let Ok(o) = o {
-            check(&Ok(o.exp2));
-        }
+        // None of these has a decay length: zero, a constant and a ramp
+        // must each get a report whose verdict is not Ok.
+        let e2 = fit_exp2(&x, &y, None, l, None);
+        check(&e2);
+        let e2 = e2.unwrap();
+        assert!(
+            !e2.status.is_ok(),
+            "exp2 on {:?}..: {:?}",
+            &y[..3],
+            e2.status
+        );
+        let o = fit_protocol(&x, &y, None, l).unwrap();
+        check(&Ok(o.exp2.clone()));
+        assert!(!o.exp2.status.is_ok());
     }
+    // exp1 on zero: nothing decays, the Jacobian is singular. (Not asserted:
+    // on the constant 1, exp1 reports Ok with a = 1.7e-8 +- 9.4e-8 and
+    // xi = 0.12 +- 0.04, a decay term the data do not support, since exp1
+    // has no significance test of its amplitude; on the ramp
+    // a e^{-x/xi} - b_bar with a large xi is a ramp to first order.)
+    let zero = vec![0.0; x.len()];
+    let e1 = fit_exp1(&x, &zero, None, l, None).unwrap();
+    assert!(
+        e1.status.reasons().contains(&IllReason::SingularJacobian),
+        "{:?}",
+        e1.status
+    );
 }

@@ -27,6 +27,15 @@ fn max_z(f: &FitReport<Exp2Params>, truth: &Exp2Params) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// Cases whose truth passes every rule of the verdict with a wide margin
+/// and whose noise leaves the relative error of ell far below 50 %:
+/// ell <= 30 = 0.2 L (rule: 0.4 L), b/a >= 0.1 (rule: 0.01), xi/ell <= 0.5
+/// (rule: 0.8), noise <= 1e-3 of a (so b e^{-x/ell} >= 0.1 e^{-1} stands
+/// 30 noise levels above the noise over a decay length of tens of points).
+fn determined(t: &Exp2Params, noise: f64) -> bool {
+    t.ell <= 30.0 && t.b / t.a >= 0.1 && t.xi / t.ell <= 0.5 && noise <= 1e-3
+}
+
 #[test]
 fn grid_flagged_or_within_errors() {
     let ells = [15.0, 30.0, 60.0, 0.45 * L];
@@ -38,6 +47,7 @@ fn grid_flagged_or_within_errors() {
     let (mut easy_total, mut easy_ok) = (0usize, 0usize);
     let (mut unflagged, mut beyond3, mut flagged, mut worst) = (0usize, 0usize, 0usize, 0.0f64);
     let (mut z_count, mut z_in2) = (0usize, 0usize);
+    let (mut det_total, mut det_ok, mut beyond_total, mut beyond_ok) = (0usize, 0, 0usize, 0);
     let mut case = 0u64;
     for &ell in &ells {
         for &ba in &b_over_a {
@@ -69,6 +79,14 @@ fn grid_flagged_or_within_errors() {
                                 IllReason::SingularJacobian | IllReason::AmplitudeAtBound { .. }
                             )));
                         }
+                        if determined(&truth, noise) {
+                            det_total += 1;
+                            det_ok += usize::from(f.status.is_ok());
+                        }
+                        if ell > ELL_MAX_OVER_L * L {
+                            beyond_total += 1;
+                            beyond_ok += usize::from(f.status.is_ok());
+                        }
                         if !f.status.is_ok() {
                             flagged += 1;
                             continue;
@@ -97,6 +115,9 @@ fn grid_flagged_or_within_errors() {
             }
         }
     }
+    println!(
+        "determined class: {det_ok}/{det_total} ok; ell > 0.4 L: {beyond_ok}/{beyond_total} ok"
+    );
     let frac3 = beyond3 as f64 / unflagged as f64;
     let cov2 = z_in2 as f64 / z_count as f64;
     println!(
@@ -110,9 +131,22 @@ fn grid_flagged_or_within_errors() {
         "{beyond3} of {unflagged} unflagged fits beyond 3 sigma"
     );
     assert!((0.9..=0.99).contains(&cov2), "coverage {cov2}");
+    // Not a count of the whole grid (most of it is built to be flagged:
+    // b/a = 0 and 0.01, xi/ell = 0.8, ell = 0.45 L, noise up to 2e-2), but
+    // per class: the cases the data determine (see `determined`) must come
+    // out determined. Measured: 147 of 160; the other 13 carry only
+    // NonQuadraticChi2 (the chi^2 surface at +-2 sigma, which noise can
+    // bend), which the bound allows at up to 15 %.
     assert!(
-        unflagged > 250,
-        "only {unflagged} fits were well determined"
+        det_ok * 100 >= det_total * 85,
+        "only {det_ok}/{det_total} determined cases were not flagged"
+    );
+    // ell = 0.45 L is beyond the rule's 0.4 L: a fit that reports it
+    // unflagged has put ell below 0.4 L with an error that hides the truth,
+    // which the 3-sigma count above bounds; measured 1 of 600, bound 1 %.
+    assert!(
+        beyond_ok * 100 <= beyond_total,
+        "{beyond_ok}/{beyond_total} fits with ell = 0.45 L not flagged"
     );
     assert!(
         easy_ok * 10 >= easy_total * 9,
