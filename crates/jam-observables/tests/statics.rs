@@ -97,9 +97,11 @@ fn pressure_is_minus_the_area_derivative_of_the_energy() {
 #[test]
 fn contacts_and_pressure_tensor_match_a_brute_force_count() {
     let law = Harmonic::default();
+    let mut mixed = 0;
     for (p, bx) in configurations() {
         let s = statics(&p, &bx);
         let (mut nc, mut w, mut u) = (0u64, [[0.0f64; 2]; 2], 0.0);
+        let mut pairs = Vec::new();
         for i in 0..p.len() {
             for j in (i + 1)..p.len() {
                 let d = bx.minimum_image(p.pos[i] - p.pos[j]);
@@ -107,6 +109,7 @@ fn contacts_and_pressure_tensor_match_a_brute_force_count() {
                 let r = d.length();
                 if r < dij {
                     nc += 1;
+                    pairs.push((i, j));
                     let f = d / r * law.force(r, dij);
                     let (dv, fv) = ([d.x, d.y], [f.x, f.y]);
                     for a in 0..2 {
@@ -126,9 +129,44 @@ fn contacts_and_pressure_tensor_match_a_brute_force_count() {
             }
         }
         assert!((s.energy - u / p.len() as f64).abs() < 1e-15);
-        assert!(s.z_nr >= 3.0 || s.z_nr == 0.0);
-        assert!(s.rattlers <= p.len());
+        // Rattlers by their definition (docs/model.md, "Observables"):
+        // strip every disk with fewer than 3 contacts among the remaining
+        // ones until none is left to strip, here by plain repeated sweeps
+        // over the brute-force contact pairs; z_nr = 2 N_c' / N'.
+        let mut alive = vec![true; p.len()];
+        loop {
+            let mut deg = vec![0usize; p.len()];
+            for &(i, j) in &pairs {
+                if alive[i] && alive[j] {
+                    deg[i] += 1;
+                    deg[j] += 1;
+                }
+            }
+            let strip: Vec<usize> = (0..p.len()).filter(|&i| alive[i] && deg[i] < 3).collect();
+            if strip.is_empty() {
+                break;
+            }
+            for i in strip {
+                alive[i] = false;
+            }
+        }
+        let n_left = alive.iter().filter(|&&a| a).count();
+        let nc_left = pairs.iter().filter(|&&(i, j)| alive[i] && alive[j]).count();
+        assert_eq!(s.rattlers, p.len() - n_left);
+        let z_nr = if n_left == 0 {
+            0.0
+        } else {
+            2.0 * nc_left as f64 / n_left as f64
+        };
+        assert!((s.z_nr - z_nr).abs() < 1e-15, "{} vs {z_nr}", s.z_nr);
+        mixed += usize::from(n_left > 0 && n_left < p.len());
     }
+    // The cases must have rattlers and a rigid remainder both, or the
+    // comparison above tests nothing.
+    assert!(
+        mixed >= 1,
+        "no configuration with both rattlers and non-rattlers"
+    );
 }
 
 #[test]
