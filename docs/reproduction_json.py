@@ -13,14 +13,17 @@ quantity is determined (exp2 for xi, ell and B/A: the paper's 1/z is from
 exp2's xi), its error from the weights, and the start systematic as the
 largest change of the exponent when every rate's fit start moves to its
 +50 % (or -50 %) shift together, as `jam sweep` does. Quantities not
-measured here are null. Standard library only.
+measured here are null. The standard library and the jam package
+(jam.power_law; pip install ./crates/jam-py, docs/python.md).
 """
 import glob
 import json
-import math
 import os
+import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+from sweep_runs import jam_package  # noqa: E402
 # The paper's values, for the reader (name as the paper writes it).
 PAPER = {
     "1/z": 0.270, "1/z'": 0.415, "B/A exponent": 0.16, "nu": 1.0, "nu'": None,
@@ -59,20 +62,11 @@ def rows():
 
 
 def power_law(x, y, s):
-    """Weighted least squares of ln y = ln c + a ln x with sigma(ln y) = s/y:
-    the slope a, its error from the weights, and chi^2/dof."""
-    u = [math.log(v) for v in x]
-    w = [(yi / si) ** 2 for yi, si in zip(y, s)]
-    v = [math.log(yi) for yi in y]
-    sw = sum(w)
-    mu = sum(wi * ui for wi, ui in zip(w, u)) / sw
-    mv = sum(wi * vi for wi, vi in zip(w, v)) / sw
-    suu = sum(wi * (ui - mu) ** 2 for wi, ui in zip(w, u))
-    a = sum(wi * (ui - mu) * (vi - mv) for wi, ui, vi in zip(w, u, v)) / suu
-    b = mv - a * mu
-    chi2 = sum(wi * (vi - b - a * ui) ** 2 for wi, ui, vi in zip(w, u, v))
-    dof = len(x) - 2
-    return a, math.sqrt(1.0 / suu), (chi2 / dof if dof > 0 else None)
+    """Weighted least squares of ln y = ln c + a ln x with sigma(ln y) = s/y
+    (jam.power_law, the fit of `jam fit --model power` and `jam sweep`): the
+    slope a, its error from the weights, and chi^2/dof."""
+    r = jam_package().power_law(x, y, s)
+    return r["params"]["a"], r["stderr"]["a"], r["chi2_per_dof"]
 
 
 def exponent(rs, key, name, sign):

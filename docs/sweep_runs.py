@@ -1,6 +1,7 @@
 """Shared by the docs/*.py scripts: the finished runs of a `jam sweep`
 directory, the box side of a run and a small SVG scatter plot. Standard
-library only."""
+library, and the jam package for the box side (`pip install ./crates/jam-py`,
+docs/python.md), so that its formula lives once, in jam-core."""
 
 import json
 import math
@@ -29,10 +30,21 @@ def config(d):
     return json.load(open(os.path.join(d, "run.json")))["config"]
 
 
+def jam_package():
+    """The jam package, or an exit naming how to install it."""
+    try:
+        import jam
+    except ImportError as e:
+        raise SystemExit(f"this script needs the jam package ({e}): "
+                         "pip install ./crates/jam-py (docs/python.md)")
+    return jam
+
+
 def box_length(cfg):
-    """Box side L of a bidisperse packing (equal numbers, diameters 1 and
-    `ratio`) of `n` disks at packing fraction `phi` (docs/model.md, "Particles and box")."""
-    return math.sqrt(cfg["n"] / 2 * math.pi / 4 * (1 + cfg["ratio"] ** 2) / cfg["phi"])
+    """Box side L of the bidisperse packing (ceil(n/2) disks of diameter 1,
+    the rest `ratio`) of `n` disks at packing fraction `phi`, as jam run
+    builds it (jam.box_length; docs/model.md, "Particles and box")."""
+    return jam_package().box_length(int(cfg["n"]), float(cfg["phi"]), float(cfg["ratio"]))
 
 
 COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b"]
