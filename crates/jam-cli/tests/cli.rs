@@ -1,8 +1,11 @@
 //! End-to-end tests of the `jam` binary.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Child, Command, ExitStatus, Output, Stdio};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
 
 fn jam() -> Command {
     Command::new(env!("CARGO_BIN_EXE_jam"))
@@ -51,6 +54,127 @@ fn csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
 
 fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// How long a test waits for an event of a `jam` process (a hook point
+/// reached, the process's exit) before it fails. Every event here comes
+/// within seconds to a minute; only a hung or lost process reaches this.
+const EVENT_TIMEOUT: Duration = Duration::from_secs(900);
+
+/// A `jam` process driven by the fault hooks of the test build
+/// (`crates/jam-run/src/hooks.rs`, feature `fault-hooks`): at each armed
+/// point it creates `HOOKS/POINT.reached` and waits until the test creates
+/// `HOOKS/POINT.go`. Killed on drop, so a failing test leaves no process
+/// behind.
+struct Hooked {
+    child: Child,
+    hooks: PathBuf,
+    stderr: PathBuf,
+}
+
+impl Hooked {
+    /// `jam ARGS` with the points `points` armed and `env` set; its hook
+    /// files and its stderr go to a fresh directory under `scratch`.
+    fn spawn<S: AsRef<OsStr>>(
+        scratch: &Path,
+        args: &[S],
+        points: &[&str],
+        env: &[(&str, &str)],
+    ) -> Self {
+        static SESSION: AtomicUsize = AtomicUsize::new(0);
+        let k = SESSION.fetch_add(1, Ordering::Relaxed);
+        let hooks = scratch.join(format!("hooks-{k}"));
+        std::fs::create_dir_all(&hooks).unwrap();
+        let stderr = hooks.join("stderr");
+        let mut cmd = jam();
+        cmd.args(args)
+            .env("JAM_TEST_HOOK_DIR", &hooks)
+            .env("JAM_TEST_HOOKS", points.join(","))
+            .stderr(Stdio::from(std::fs::File::create(&stderr).unwrap()));
+        for (k, v) in env {
+            cmd.env(k, v);
+        }
+        Self {
+            child: cmd.spawn().unwrap(),
+            hooks,
+            stderr,
+        }
+    }
+
+    fn stderr(&self) -> String {
+        std::fs::read_to_string(&self.stderr).unwrap_or_default()
+    }
+
+    /// Wait until the process is waiting at `point`; fail if it exits
+    /// first or hangs.
+    fn wait_reached(&mut self, point: &str) {
+        let file = self.hooks.join(format!("{point}.reached"));
+        let t0 = Instant::now();
+        while !file.exists() {
+            if let Some(status) = self.child.try_wait().unwrap() {
+                panic!(
+                    "jam exited ({status}) before reaching the hook point {point}: {}",
+                    self.stderr()
+                );
+            }
+            assert!(
+                t0.elapsed() < EVENT_TIMEOUT,
+                "jam did not reach the hook point {point} in {EVENT_TIMEOUT:?}: hung?"
+            );
+            std::thread::sleep(Duration::from_millis(1));
+        }
+    }
+
+    /// Let the process go on from `point`; with `stop`, only once its stop
+    /// flag is raised (so a SIGTERM sent before lands at this point).
+    fn release(&self, point: &str, stop: bool) {
+        // Written, then renamed: the process never reads a partial word.
+        let tmp = self.hooks.join(format!("{point}.go.tmp"));
+        std::fs::write(&tmp, if stop { "stop" } else { "" }).unwrap();
+        std::fs::rename(&tmp, self.hooks.join(format!("{point}.go"))).unwrap();
+    }
+
+    /// SIGTERM while the process waits at `point`: the stop lands there.
+    fn sigterm_at(&mut self, point: &str) {
+        self.wait_reached(point);
+        let status = Command::new("kill")
+            .args(["-TERM", &self.child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(status.success());
+        self.release(point, true);
+    }
+
+    /// SIGKILL while the process waits at `point`.
+    fn kill_at(&mut self, point: &str) {
+        self.wait_reached(point);
+        self.child.kill().unwrap();
+        self.child.wait().unwrap();
+    }
+
+    /// Wait for the exit (bounded); the status and stderr.
+    fn finish(&mut self) -> (ExitStatus, String) {
+        let t0 = Instant::now();
+        loop {
+            if let Some(status) = self.child.try_wait().unwrap() {
+                return (status, self.stderr());
+            }
+            assert!(
+                t0.elapsed() < EVENT_TIMEOUT,
+                "jam did not exit in {EVENT_TIMEOUT:?}: hung?"
+            );
+            std::thread::sleep(Duration::from_millis(2));
+        }
+    }
+}
+
+impl Drop for Hooked {
+    fn drop(&mut self) {
+        if self.child.try_wait().ok().flatten().is_none() {
+            let _ = self.child.kill();
+            let _ = self.child.wait();
+        }
+    }
 }
 
 #[test]
@@ -191,25 +315,17 @@ fn resume_after_a_stop_at_any_step_equals_uninterrupted_bit_for_bit() {
     assert!(!out.status.success());
     run_ok(&["run", "--resume", b.to_str().unwrap(), "--quiet"]);
     same_results(&a, &b);
-    // SIGTERM at whatever step the run has reached.
+    // A real SIGTERM, sent while the run waits at step 3210 (after the
+    // first periodic checkpoint, at 2500, and away from the others): the
+    // stop lands at that step.
     let mut args: Vec<&str> = vec!["run", "--out", c.to_str().unwrap()];
     args.extend_from_slice(&SMALL[..11]);
-    let mut child = jam()
-        .args(&args)
-        .env("JAM_TEST_SLOW_WRITE_MS", "30")
-        .spawn()
-        .unwrap();
-    wait_for(&c.join("checkpoint.json"));
-    std::thread::sleep(std::time::Duration::from_millis(37));
-    Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert_eq!(
-        child.wait().unwrap().code(),
-        Some(1),
-        "the run ended before SIGTERM"
-    );
+    let mut run = Hooked::spawn(tmp.path(), &args, &["step-3210"], &[]);
+    run.sigterm_at("step-3210");
+    let (status, err) = run.finish();
+    assert_eq!(status.code(), Some(1), "{err}");
+    assert!(err.contains("stopped at step 3210 of 10000"), "{err}");
+    assert_eq!(json(&c.join("checkpoint.json"))["step"], 3210);
     run_ok(&["run", "--resume", c.to_str().unwrap(), "--quiet"]);
     same_results(&a, &c);
 }
@@ -237,25 +353,12 @@ fn resume_after_sigkill_equals_uninterrupted_bit_for_bit() {
         ]
     };
     run_ok(&args(&a).iter().map(String::as_str).collect::<Vec<_>>());
-    // Slow checkpoint writes (a sleep before the rename, results unchanged)
-    // keep the run going long enough on a fast machine to be killed mid-run.
-    let mut child = jam()
-        .args(args(&b))
-        .env("JAM_TEST_SLOW_WRITE_MS", "100")
-        .spawn()
-        .unwrap();
-    // Kill once a checkpoint exists, in the middle of the run.
-    let t0 = std::time::Instant::now();
-    while !b.join("checkpoint.json").exists() && t0.elapsed().as_secs() < 60 {
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-    std::thread::sleep(std::time::Duration::from_millis(150));
-    child.kill().unwrap(); // SIGKILL
-    child.wait().unwrap();
-    assert!(
-        !b.join("summary.json").exists(),
-        "the run finished before it was killed"
-    );
+    // SIGKILL while the run waits at step 4321, in the middle of the run
+    // (checkpoints every 1250 steps): the resume starts from step 3750.
+    let mut run = Hooked::spawn(tmp.path(), &args(&b), &["step-4321"], &[]);
+    run.kill_at("step-4321");
+    assert!(!b.join("summary.json").exists());
+    assert_eq!(json(&b.join("checkpoint.json"))["step"], 3750);
     run_ok(&["run", "--resume", b.to_str().unwrap(), "--quiet"]);
     same_results(&a, &b);
 }
@@ -455,24 +558,14 @@ fn long_run_args(dir: &Path) -> Vec<String> {
     .collect()
 }
 
-fn wait_for(path: &Path) {
-    let t0 = std::time::Instant::now();
-    while !path.exists() && t0.elapsed().as_secs() < 60 {
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-}
-
 #[test]
 fn a_second_process_on_the_same_directory_is_refused() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("run");
-    // Slow checkpoint writes keep the first run alive on a fast machine.
-    let mut first = jam()
-        .args(long_run_args(&dir))
-        .env("JAM_TEST_SLOW_WRITE_MS", "50")
-        .spawn()
-        .unwrap();
-    wait_for(&dir.join("checkpoint.json"));
+    // The first run waits at step 1234 (after its checkpoint at 1000),
+    // holding the lock, while the second tries.
+    let mut first = Hooked::spawn(tmp.path(), &long_run_args(&dir), &["step-1234"], &[]);
+    first.wait_reached("step-1234");
     let out = jam()
         .args(["run", "--resume", dir.to_str().unwrap(), "--quiet"])
         .output()
@@ -481,13 +574,11 @@ fn a_second_process_on_the_same_directory_is_refused() {
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(err.contains("in use by another jam process"), "{err}");
     // The first is unharmed: stop it with SIGTERM and check it checkpointed.
-    let pid = first.id().to_string();
-    Command::new("kill").args(["-TERM", &pid]).status().unwrap();
-    let status = first.wait().unwrap();
-    assert_eq!(status.code(), Some(1));
+    first.sigterm_at("step-1234");
+    let (status, err) = first.finish();
+    assert_eq!(status.code(), Some(1), "{err}");
     assert!(!dir.join(".lock").exists(), "lock left behind");
-    let ck = json(&dir.join("checkpoint.json"));
-    assert!(ck["step"].as_u64().unwrap() > 0);
+    assert_eq!(json(&dir.join("checkpoint.json"))["step"], 1234);
     // SIGTERM's checkpoint resumes to the end.
     run_ok(&["run", "--resume", dir.to_str().unwrap(), "--quiet"]);
     assert!(dir.join("summary.json").exists());
@@ -565,26 +656,57 @@ fn analyze_reads_frames_from_other_programs() {
     assert_eq!(v[0]["rattlers"], 3);
 }
 
+/// Mount a tmpfs with `opts` on `mnt`. Where that is not permitted (not
+/// root, no mount namespace) the test fails, saying so, unless
+/// `JAM_TEST_ALLOW_NO_MOUNT=1`: then it is skipped with a line on stderr
+/// (`false`), and the injected-fault test `covered_by` covers the same
+/// failure path without a mount. A skip is never silent.
+fn mount_tmpfs_or_skip(mnt: &Path, opts: &str, test: &str, covered_by: &str) -> bool {
+    std::fs::create_dir_all(mnt).unwrap();
+    let mounted = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", opts, "tmpfs", mnt.to_str().unwrap()])
+        .status()
+        .is_ok_and(|s| s.success());
+    if mounted {
+        return true;
+    }
+    let allowed = std::env::var("JAM_TEST_ALLOW_NO_MOUNT").is_ok_and(|v| v == "1");
+    assert!(
+        allowed,
+        "{test} needs to mount a tmpfs (root) and `mount` failed here: run it as root, \
+         or set JAM_TEST_ALLOW_NO_MOUNT=1 to skip it ({covered_by} covers the same \
+         failure path without a mount)"
+    );
+    eprintln!(
+        "SKIPPED {test}: cannot mount a tmpfs and JAM_TEST_ALLOW_NO_MOUNT=1 \
+         ({covered_by} covers the same failure path)"
+    );
+    false
+}
+
+/// Whether any temporary file (`*.tmp`) is in `dir`.
+fn temporary_files(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .filter(|name| name.ends_with(".tmp"))
+        .collect()
+}
+
 /// A full disk gives a clear error and leaves the last good checkpoint
-/// intact (a small tmpfs; skipped where mounting is not permitted).
+/// intact (a real one: a 200 kB tmpfs; needs root, see
+/// [`mount_tmpfs_or_skip`]).
 #[test]
 fn full_disk_keeps_the_last_good_checkpoint() {
     let tmp = tempfile::tempdir().unwrap();
     let mnt = tmp.path().join("small");
-    std::fs::create_dir_all(&mnt).unwrap();
-    let mounted = Command::new("mount")
-        .args([
-            "-t",
-            "tmpfs",
-            "-o",
-            "size=200k",
-            "tmpfs",
-            mnt.to_str().unwrap(),
-        ])
-        .status()
-        .is_ok_and(|s| s.success());
-    if !mounted {
-        eprintln!("skipped: cannot mount a tmpfs here");
+    if !mount_tmpfs_or_skip(
+        &mnt,
+        "size=200k",
+        "full_disk_keeps_the_last_good_checkpoint",
+        "an_injected_full_disk_keeps_the_last_good_checkpoint_and_resumes_bit_for_bit",
+    ) {
         return;
     }
     let dir = mnt.join("run");
@@ -624,9 +746,119 @@ fn full_disk_keeps_the_last_good_checkpoint() {
     assert!(leftovers.is_empty(), "temporary files left behind");
 }
 
-/// SIGKILL at many points — before the first checkpoint, at random moments,
-/// and inside a checkpoint write — and resuming each time still gives the
-/// uninterrupted run's bits.
+/// A full disk without a mount: the third checkpoint.json write fails with
+/// an injected ENOSPC after its temporary file is written (the fault hook
+/// `JAM_TEST_FAIL_WRITE`, as the disk fills in a real one). One line, exit
+/// 1, the second checkpoint byte for byte as it was written, no temporary
+/// file, lock released, and the resume ends bit for bit at the
+/// uninterrupted result.
+#[test]
+fn an_injected_full_disk_keeps_the_last_good_checkpoint_and_resumes_bit_for_bit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    small_run(&a, &[]);
+    let mut args = vec!["run", "--out", b.to_str().unwrap()];
+    args.extend_from_slice(&SMALL);
+    // Checkpoints at steps 2500, 5000, 7500: at step 5001 the second is
+    // written; its bytes are what the failed third must leave.
+    let mut run = Hooked::spawn(
+        tmp.path(),
+        &args,
+        &["step-5001"],
+        &[("JAM_TEST_FAIL_WRITE", "checkpoint.json#3=ENOSPC")],
+    );
+    run.wait_reached("step-5001");
+    let good: Vec<Vec<u8>> = ["checkpoint.json", "checkpoint.xyz"]
+        .iter()
+        .map(|f| std::fs::read(b.join(f)).unwrap())
+        .collect();
+    assert_eq!(json(&b.join("checkpoint.json"))["step"], 5000);
+    run.release("step-5001", false);
+    let (status, err) = run.finish();
+    assert_eq!(status.code(), Some(1), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("checkpoint.json") && err.contains("No space left on device"),
+        "{err}"
+    );
+    for (f, bytes) in ["checkpoint.json", "checkpoint.xyz"].iter().zip(&good) {
+        assert!(&std::fs::read(b.join(f)).unwrap() == bytes, "{f} changed");
+    }
+    assert_eq!(temporary_files(&b), Vec::<String>::new());
+    assert!(!b.join(".lock").exists(), "lock left behind");
+    assert!(!b.join("summary.json").exists());
+    run_ok(&["run", "--resume", b.to_str().unwrap(), "--quiet"]);
+    same_results(&a, &b);
+}
+
+/// A read-only directory without a mount: EROFS injected where a temporary
+/// file is created (`JAM_TEST_FAIL_WRITE`). A fresh run's run.json and a
+/// resumed run's first checkpoint each fail with one line naming
+/// "Read-only file system", exit 1, no temporary file, lock released; the
+/// stopped run's checkpoint is byte for byte as it was, and the resume
+/// without the fault ends bit for bit at the uninterrupted result. (A real
+/// read-only file system also refuses the lock file and the time series
+/// first: `read_only_directory_gives_a_clear_error_and_loses_nothing`.)
+#[test]
+fn an_injected_read_only_error_is_one_line_and_loses_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b, c) = (
+        tmp.path().join("a"),
+        tmp.path().join("b"),
+        tmp.path().join("c"),
+    );
+    small_run(&a, &[]);
+    let one_line_erofs = |out: &Output, file: &str| {
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(
+            err.contains(file) && err.contains("Read-only file system"),
+            "{err}"
+        );
+    };
+    // A fresh run that cannot write run.json.
+    let mut args = vec!["run", "--out", c.to_str().unwrap()];
+    args.extend_from_slice(&SMALL);
+    let out = jam()
+        .args(&args)
+        .env("JAM_TEST_FAIL_WRITE", "run.json#1=EROFS")
+        .output()
+        .unwrap();
+    one_line_erofs(&out, "run.json");
+    assert!(!c.join("run.json").exists());
+    assert!(!c.join(".lock").exists(), "lock left behind");
+    assert_eq!(temporary_files(&c), Vec::<String>::new());
+    // A run stopped at step 3210, after its first checkpoint, resumed
+    // where its next checkpoint (step 5000) cannot be created.
+    let mut args = vec!["run", "--out", b.to_str().unwrap(), "--stop-after", "3210"];
+    args.extend_from_slice(&SMALL);
+    assert_eq!(jam().args(&args).output().unwrap().status.code(), Some(1));
+    let good: Vec<Vec<u8>> = ["checkpoint.json", "checkpoint.xyz"]
+        .iter()
+        .map(|f| std::fs::read(b.join(f)).unwrap())
+        .collect();
+    let out = jam()
+        .args(["run", "--resume", b.to_str().unwrap(), "--quiet"])
+        .env("JAM_TEST_FAIL_WRITE", "checkpoint.json#1=EROFS")
+        .output()
+        .unwrap();
+    one_line_erofs(&out, "checkpoint.json");
+    for (f, bytes) in ["checkpoint.json", "checkpoint.xyz"].iter().zip(&good) {
+        assert!(&std::fs::read(b.join(f)).unwrap() == bytes, "{f} changed");
+    }
+    assert_eq!(json(&b.join("checkpoint.json"))["step"], 3210);
+    assert_eq!(temporary_files(&b), Vec::<String>::new());
+    assert!(!b.join(".lock").exists(), "lock left behind");
+    run_ok(&["run", "--resume", b.to_str().unwrap(), "--quiet"]);
+    same_results(&a, &b);
+}
+
+/// SIGKILL at many points — before run.json exists, before the first
+/// checkpoint, inside checkpoint writes, and at pseudo-random steps — and
+/// resuming each time still gives the uninterrupted run's bits. Every kill
+/// is sent while the run waits at a hook point, so each lands where it is
+/// meant to, on any machine.
 #[test]
 fn sigkill_at_many_points_then_resume_is_bit_exact() {
     let tmp = tempfile::tempdir().unwrap();
@@ -662,75 +894,72 @@ fn sigkill_at_many_points_then_resume_is_bit_exact() {
             .map(String::as_str)
             .collect::<Vec<_>>(),
     );
-    // A kill at once (before run.json), then three kills inside checkpoint
-    // writes (`None`), then 20 pseudo-random delays in [0, 300) ms (a fixed
-    // LCG, so a failure can be replayed). The mid-write kills come early so
-    // that a fast machine cannot finish the run before them.
-    let mut delays = vec![Some(3u64), None, None, None];
+    // Where to kill: while run.json's temporary file is written (so it
+    // does not exist yet); at step 321, before the first checkpoint (every
+    // 500 steps, 15000 in all); between the temporary checkpoint.json and
+    // its rename, between the renamed checkpoint.json and the renamed
+    // checkpoint.xyz, and at the second checkpoint of a session; then at 20
+    // pseudo-random steps ahead of where each session starts (a fixed LCG,
+    // so a failure can be replayed).
+    enum At {
+        Point(&'static str),
+        Ahead(u64),
+    }
+    let mut kills = vec![
+        At::Point("before-rename-run.json"),
+        At::Point("step-321"),
+        At::Point("before-rename-checkpoint.json#1"),
+        At::Point("before-rename-checkpoint.xyz#1"),
+        At::Point("before-rename-checkpoint.json#2"),
+    ];
     let mut state = 0x2545_f491_4f6c_dd1du64;
     for _ in 0..20 {
         state = state
             .wrapping_mul(6_364_136_223_846_793_005)
             .wrapping_add(1_442_695_040_888_963_407);
-        delays.push(Some((state >> 33) % 300));
+        kills.push(At::Ahead(1 + (state >> 33) % 1200));
     }
-    let (mut mid_write, mut landed) = (0, 0);
-    for &delay in &delays {
+    let total = 15_000;
+    for (k, at) in kills.iter().enumerate() {
         // Killed before run.json existed: start again with the same command.
         let started = b.join("run.json").exists();
-        let mut cmd = jam();
-        cmd.args(args(&b, started));
-        let slow = delay.is_none();
-        // Slower checkpoint writes (30 of them in the run) keep the run
-        // going through every kill; results are unchanged.
-        cmd.env("JAM_TEST_SLOW_WRITE_MS", if slow { "400" } else { "40" });
-        let mut child = cmd.spawn().unwrap();
-        if slow {
-            // Kill while a temporary checkpoint file exists (mid-write).
-            let t0 = std::time::Instant::now();
-            while t0.elapsed().as_secs() < 30 {
-                if d_has_tmp(&b) {
-                    mid_write += 1;
-                    break;
-                }
-                std::thread::sleep(std::time::Duration::from_millis(2));
-            }
-        } else if let Some(ms) = delay {
-            std::thread::sleep(std::time::Duration::from_millis(ms));
+        let from = if b.join("checkpoint.json").exists() {
+            json(&b.join("checkpoint.json"))["step"].as_u64().unwrap()
+        } else {
+            0
+        };
+        let point = match at {
+            At::Point(p) => (*p).to_string(),
+            At::Ahead(d) => format!("step-{}", (from + d).min(total)),
+        };
+        let mut run = Hooked::spawn(tmp.path(), &args(&b, started), &[&point], &[]);
+        run.wait_reached(&point);
+        if let Some(file) = point
+            .strip_prefix("before-rename-")
+            .map(|p| p.split('#').next().unwrap())
+        {
+            assert!(
+                b.join(format!("{file}.tmp")).exists(),
+                "kill {k} at {point}: no temporary {file}"
+            );
+            assert!(
+                file != "run.json" || !b.join("run.json").exists(),
+                "run.json exists before its rename"
+            );
         }
-        if child.try_wait().unwrap().is_none() {
-            landed += 1;
-        }
-        child.kill().unwrap();
-        child.wait().unwrap();
-        if b.join("summary.json").exists() {
-            break;
-        }
+        run.kill_at(&point);
+        assert!(
+            !b.join("summary.json").exists(),
+            "kill {k} at {point}: the run had finished"
+        );
     }
-    assert!(
-        landed >= 20,
-        "only {landed} kills landed on a running process"
-    );
     run_ok(
         &args(&b, true)
             .iter()
             .map(String::as_str)
             .collect::<Vec<_>>(),
     );
-    assert!(mid_write >= 1, "no kill landed inside a checkpoint write");
     same_results(&a, &b);
-}
-
-/// Whether a checkpoint is being written (its temporary file exists).
-fn d_has_tmp(dir: &Path) -> bool {
-    std::fs::read_dir(dir)
-        .map(|d| {
-            d.filter_map(|e| e.ok()).any(|e| {
-                let name = e.file_name().to_string_lossy().to_string();
-                name.starts_with("checkpoint.") && name.ends_with(".tmp")
-            })
-        })
-        .unwrap_or(false)
 }
 
 /// A grid too coarse for one centre per box: every correlation frame is
@@ -773,35 +1002,25 @@ fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
 /// A read-only file system (a tmpfs remounted read-only, which stops root
 /// too): a new run and a resume each fail with one clear line, the stopped
 /// run's files are untouched, and once writable again it resumes to the end.
-/// Skipped where mounting is not permitted.
+/// Needs root (see [`mount_tmpfs_or_skip`]).
 #[test]
 fn read_only_directory_gives_a_clear_error_and_loses_nothing() {
     let tmp = tempfile::tempdir().unwrap();
     let mnt = tmp.path().join("ro");
-    std::fs::create_dir_all(&mnt).unwrap();
-    let mount = |opts: &str| {
-        Command::new("mount")
-            .args(["-t", "tmpfs", "-o", opts, "tmpfs", mnt.to_str().unwrap()])
-            .status()
-            .is_ok_and(|s| s.success())
-    };
-    if !mount("size=50m") {
-        eprintln!("skipped: cannot mount a tmpfs here");
+    if !mount_tmpfs_or_skip(
+        &mnt,
+        "size=50m",
+        "read_only_directory_gives_a_clear_error_and_loses_nothing",
+        "an_injected_read_only_error_is_one_line_and_loses_nothing",
+    ) {
         return;
     }
     let dir = mnt.join("run");
-    // A run stopped by SIGTERM half way: a checkpoint to resume from.
-    let mut first = jam()
-        .args(long_run_args(&dir))
-        .env("JAM_TEST_SLOW_WRITE_MS", "50")
-        .spawn()
-        .unwrap();
-    wait_for(&dir.join("checkpoint.json"));
-    Command::new("kill")
-        .args(["-TERM", &first.id().to_string()])
-        .status()
-        .unwrap();
-    assert_eq!(first.wait().unwrap().code(), Some(1));
+    // A run stopped by SIGTERM at step 1234: a checkpoint to resume from.
+    let mut first = Hooked::spawn(tmp.path(), &long_run_args(&dir), &["step-1234"], &[]);
+    first.sigterm_at("step-1234");
+    let (status, err) = first.finish();
+    assert_eq!(status.code(), Some(1), "{err}");
     let before = snapshot(&dir);
     let remount = |opts: &str| {
         Command::new("mount")
@@ -870,20 +1089,13 @@ fn a_sweep_killed_before_a_rates_first_checkpoint_resumes() {
     };
     run_ok(&args(&a).iter().map(String::as_str).collect::<Vec<_>>());
     let second = |dir: &Path| dir.join("phi-0.8433").join("rate-1e-3");
-    // Slow writes (a sleep before each rename) widen the window between the
-    // second rate's run.json and its only checkpoint, at the run's end.
-    let mut child = jam()
-        .args(args(&b))
-        .env("JAM_TEST_SLOW_WRITE_MS", "300")
-        .spawn()
-        .unwrap();
-    wait_for(&second(&b).join("run.json"));
-    child.kill().unwrap(); // SIGKILL
-    child.wait().unwrap();
-    assert!(
-        !second(&b).join("checkpoint.json").exists(),
-        "the second rate checkpointed before it was killed"
-    );
+    // SIGKILL at step 10 of the second rate (the second time the process
+    // reaches step 10): after its run.json, before its only checkpoint, at
+    // the run's end.
+    let mut sweep = Hooked::spawn(tmp.path(), &args(&b), &["step-10#2"], &[]);
+    sweep.kill_at("step-10#2");
+    assert!(second(&b).join("run.json").exists());
+    assert!(!second(&b).join("checkpoint.json").exists());
     run_ok(&args(&b).iter().map(String::as_str).collect::<Vec<_>>());
     for rate in ["rate-1e-2", "rate-1e-3"] {
         same_results(

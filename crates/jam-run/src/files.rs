@@ -4,6 +4,8 @@ use std::fs::{self, File, OpenOptions};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+use crate::hooks;
+
 /// Write `contents` to `path` atomically: a temporary file in the same
 /// directory, flushed to disk, then renamed over `path`. A failure leaves
 /// the previous file as it was.
@@ -15,20 +17,18 @@ pub fn write_atomic(
         "{}.tmp",
         path.extension().and_then(|e| e.to_str()).unwrap_or("")
     ));
+    // Test-only faults and waiting points (feature `fault-hooks`; no-ops
+    // in any other build): see `crate::hooks`.
+    let fault = hooks::WriteFault::for_file(path);
     let result = (|| -> std::io::Result<()> {
+        fault.at_create()?;
         let file = File::create(&tmp)?;
         let mut w = BufWriter::new(file);
         write(&mut w)?;
         let file = w.into_inner().map_err(|e| e.into_error())?;
+        fault.after_data()?;
         file.sync_all()?;
-        // Test hook: widen the window between writing and renaming, so that
-        // tests can kill the process inside a checkpoint write.
-        if let Some(ms) = std::env::var("JAM_TEST_SLOW_WRITE_MS")
-            .ok()
-            .and_then(|v| v.parse::<u64>().ok())
-        {
-            std::thread::sleep(std::time::Duration::from_millis(ms));
-        }
+        hooks::before_rename(path);
         fs::rename(&tmp, path)?;
         Ok(())
     })();

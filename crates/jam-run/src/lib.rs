@@ -30,6 +30,7 @@ pub mod checkpoint;
 pub mod config;
 pub mod files;
 pub mod fitting;
+mod hooks;
 pub mod merge;
 pub mod plots;
 pub mod run;

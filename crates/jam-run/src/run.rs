@@ -21,6 +21,7 @@ use crate::RunError;
 use crate::checkpoint::Checkpoint;
 use crate::config::RunConfig;
 use crate::files::{DirLock, read_json, write_json};
+use crate::hooks;
 use crate::sampling::{Accumulated, Observable, ObservableSeries, Outputs, Sampler};
 use crate::schedule::Schedule;
 use crate::summary::{Summary, summarise};
@@ -384,6 +385,7 @@ impl<P: PairLaw + Clone + 'static> Run<P> {
                 };
                 driver.observe(&mut sampler).map_err(|e| e.to_string())?;
             }
+            hooks::step(s, opts.stop.as_deref());
             let stop_now = opts
                 .stop
                 .as_ref()
