@@ -245,13 +245,15 @@ fn wait_until(done: impl Fn() -> bool) {
 
 fn worker(sh: &Shared, k: usize) {
     let mut seen = sh.epoch.load(SeqCst);
+    // A region this worker has not yet taken part in is open at epoch `e`.
+    let new_region = |e: u64, seen: u64| e % 2 == 1 && e != seen;
     let mut idle_since = Instant::now();
     loop {
         if sh.exit.load(SeqCst) {
             return;
         }
         let e = sh.epoch.load(SeqCst);
-        if e % 2 == 1 && e != seen {
+        if new_region(e, seen) {
             sh.active.fetch_add(1, SeqCst);
             if sh.epoch.load(SeqCst) == e {
                 let ptr = sh.region.load(SeqCst).cast::<Region<'_>>();
@@ -276,7 +278,10 @@ fn worker(sh: &Shared, k: usize) {
         } else {
             let guard = sh.lock.lock().unwrap_or_else(PoisonError::into_inner);
             sh.sleepers.fetch_add(1, SeqCst);
-            if sh.epoch.load(SeqCst) == seen && !sh.exit.load(SeqCst) {
+            // Not `epoch == seen`: after a region the epoch is closed (even,
+            // `seen + 1`), and a worker that waited only for `seen` never
+            // parked again after its first region.
+            if !new_region(sh.epoch.load(SeqCst), seen) && !sh.exit.load(SeqCst) {
                 // The timeout is a safety net only: `run` notifies.
                 let _ = sh
                     .wake
@@ -285,7 +290,7 @@ fn worker(sh: &Shared, k: usize) {
             }
             sh.sleepers.fetch_sub(1, SeqCst);
             // Spin again only when woken for work, not after a timeout.
-            if sh.epoch.load(SeqCst) != seen {
+            if new_region(sh.epoch.load(SeqCst), seen) {
                 idle_since = Instant::now();
             }
         }
