@@ -196,12 +196,27 @@ fn steady_shear_has_finite_bounded_energy() {
     }
     d.run_to_strain(3.0, 500, &mut E(&mut obs)).unwrap();
     assert_eq!(energies.len(), 30);
-    for (k, e) in energies.iter().enumerate().skip(5) {
+    // Independent reference: the steady-state energy per particle of the
+    // committed N = 4096 runs at the same phi and rate,
+    // docs/rheology-4096.csv: E = 1.932e-4 +- 0.018e-4. Past the transient
+    // (strain 0.5) every sample of this N = 1024 run must lie within a
+    // factor 2 of it (instantaneous samples of a 4x smaller system scatter by
+    // tens of percent, not by a factor 2; measured 1.58e-4 to 2.37e-4), and
+    // their mean within 15 % (measured 1 %; 25 samples of a 1024-disk run).
+    let reference = 1.932e-4;
+    let steady = &energies[5..];
+    for (k, e) in steady.iter().enumerate() {
         assert!(
-            e.is_finite() && *e > 1e-6 && *e < 1e-2,
-            "sample {k}: E = {e}"
+            e.is_finite() && *e > 0.5 * reference && *e < 2.0 * reference,
+            "sample {}: E = {e}, reference {reference}",
+            k + 5
         );
     }
+    let mean = steady.iter().sum::<f64>() / steady.len() as f64;
+    assert!(
+        (mean / reference - 1.0).abs() < 0.15,
+        "mean E = {mean}, reference {reference}"
+    );
     assert!(d.rebuilds() > 10);
 }
 
