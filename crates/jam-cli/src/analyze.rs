@@ -30,6 +30,8 @@ pub struct AnalyzeArgs {
     pub centres: usize,
     /// Output directory for corr.csv / windows.csv.
     pub out: Option<PathBuf>,
+    /// What LAMMPS dumps and GSD files do not say (strain, rate).
+    pub dump: jam_core::lammps::DumpOptions,
 }
 
 const COLUMNS: [&str; 11] = [
@@ -41,15 +43,17 @@ fn statics_of(frame: &XyzFrame) -> Result<(Statics, Vec<DVec2>), String> {
     jam_run::analysis::frame_statics(frame)
 }
 
-/// The frames of one file: [`jam_run::analysis::read_stored_frames`] (a
-/// LAMMPS dump when it starts with an `ITEM:` line, extended XYZ otherwise).
-fn read_file(path: &Path) -> Result<Vec<XyzFrame>, String> {
-    use jam_run::analysis::{StoredFramesError as E, read_stored_frames};
+/// The frames of one file: [`jam_run::analysis::read_stored_frames_with`]
+/// (a LAMMPS dump when it starts with an `ITEM:` line, a GSD file when it
+/// starts with GSD's magic number, extended XYZ otherwise).
+fn read_file(path: &Path, dump: &jam_core::lammps::DumpOptions) -> Result<Vec<XyzFrame>, String> {
+    use jam_run::analysis::{StoredFramesError as E, read_stored_frames_with};
     let file =
         std::fs::File::open(path).map_err(|e| format!("cannot open {}: {e}", path.display()))?;
-    let frames = read_stored_frames(BufReader::new(file)).map_err(|e| match e {
+    let frames = read_stored_frames_with(BufReader::new(file), dump).map_err(|e| match e {
         E::Io(e) => format!("cannot read {}: {e}", path.display()),
         E::Dump(e) => format!("{} (LAMMPS dump): {e}", path.display()),
+        E::Gsd(e) => format!("{} (GSD): {e}", path.display()),
         e => format!("{}: {e}", path.display()),
     })?;
     if frames.is_empty() {
@@ -63,7 +67,7 @@ pub fn analyze(args: &AnalyzeArgs) -> Result<String, String> {
     let mut rows: Vec<Value> = Vec::new();
     let mut pooled = FrameCorrelations::new(args.grid_h, args.centres, args.corr, args.windows)?;
     for path in &args.files {
-        let frames = read_file(path)?;
+        let frames = read_file(path, &args.dump)?;
         for (k, frame) in frames.iter().enumerate() {
             let (s, _) =
                 statics_of(frame).map_err(|e| format!("{} frame {k}: {e}", path.display()))?;

@@ -33,56 +33,20 @@ const MPICH: &str = "5.0.2";
 /// their order and in `K (d - r)^2` against `(1/2)(1 - r/d)^2`).
 const TOLERANCE: f64 = 1e-10;
 
-fn tail(bytes: &[u8]) -> String {
-    let s = String::from_utf8_lossy(bytes);
-    let lines: Vec<&str> = s.lines().collect();
-    lines[lines.len().saturating_sub(15)..].join("\n")
-}
+#[path = "../../jam-core/tests/support/pyvenv.rs"]
+mod pyvenv;
+use pyvenv::tail;
 
 /// A virtual environment with the pinned LAMMPS, made once under the
 /// target dir; returns its directory.
 fn lammps_venv() -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("lammps-{LAMMPS}-venv"));
-    let done = dir.join("jam-installed");
-    if done.exists() {
-        return dir;
-    }
     let start = Instant::now();
-    let base = std::env::var("JAM_TEST_PYTHON").unwrap_or_else(|_| "python3".into());
-    let venv = Command::new(&base)
-        .args(["-m", "venv", "--clear"])
-        .arg(&dir)
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run {base} to make a virtual environment: {e}"));
-    assert!(
-        venv.status.success(),
-        "`{base} -m venv` failed (install python3-venv, or set JAM_TEST_PYTHON):\n{}",
-        tail(&venv.stderr)
+    let dir = pyvenv::venv_with(
+        &format!("lammps-{LAMMPS}-venv"),
+        &[&format!("lammps=={LAMMPS}"), &format!("mpich=={MPICH}")],
     );
-    let pip = Command::new(dir.join("bin").join("python"))
-        .args([
-            "-m",
-            "pip",
-            "install",
-            "--disable-pip-version-check",
-            "--quiet",
-            "--timeout",
-            "30",
-            "--retries",
-            "2",
-            &format!("lammps=={LAMMPS}"),
-            &format!("mpich=={MPICH}"),
-        ])
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run pip in {}: {e}", dir.display()));
-    assert!(
-        pip.status.success(),
-        "pip could not install lammps=={LAMMPS} mpich=={MPICH} (this test needs PyPI the first time; it does not pass without LAMMPS):\n{}",
-        tail(&pip.stderr)
-    );
-    std::fs::write(&done, LAMMPS).unwrap();
     eprintln!(
-        "installed LAMMPS {LAMMPS} in {:.1} s",
+        "LAMMPS {LAMMPS} ready in {:.1} s",
         start.elapsed().as_secs_f64()
     );
     dir

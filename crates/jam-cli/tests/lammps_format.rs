@@ -114,3 +114,48 @@ fn what_cannot_be_read_is_refused_with_one_line() {
         "a gzip-compressed file; decompress it first",
     );
 }
+
+/// `--strain0` and `--strain-per-step` give each frame's strain from its
+/// timestep, checked against the tilt: the dump above (timestep 1000, offset
+/// 3 of L = 4, so strain 0.75 modulo 1) agrees with 0.25 + 1000 * 5e-4 and
+/// not with 0.25 + 1000 * 4e-4 (0.65), which is refused naming the box line.
+#[test]
+fn strain_flags_are_checked_against_the_tilt() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("d.dump");
+    std::fs::write(&path, DUMP).unwrap();
+    let run = |per_step: &str| {
+        Command::new(env!("CARGO_BIN_EXE_jam"))
+            .args([
+                "analyze",
+                "--json",
+                "--strain0",
+                "0.25",
+                "--strain-per-step",
+            ])
+            .arg(per_step)
+            .arg(&path)
+            .output()
+            .unwrap()
+    };
+    let r = rows(&run("5e-4"));
+    assert!(
+        (r[0]["E"].as_f64().unwrap() - 0.01).abs() < 1e-15,
+        "{}",
+        r[0]
+    );
+    let bad = run("4e-4");
+    assert!(!bad.status.success());
+    let msg = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        msg.contains("line 5") && msg.contains("tilt") && msg.lines().count() == 1,
+        "{msg}"
+    );
+    // One flag without the other is refused by the parser.
+    let half = Command::new(env!("CARGO_BIN_EXE_jam"))
+        .args(["analyze", "--strain0", "0.25"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(!half.status.success());
+}

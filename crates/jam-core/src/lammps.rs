@@ -77,7 +77,8 @@ pub struct DumpStrain {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DumpOptions {
     /// The frames' strain; `None`: `offset / L`, in `[0, 1)`. A given strain
-    /// must agree with the dump's tilt modulo `L` to `1e-9 L`.
+    /// must agree with the dump's tilt modulo `L` to `1e-9 L` (a GSD file's,
+    /// stored in float32, to `1e-6 L`).
     pub strain: Option<DumpStrain>,
     /// The shear rate the velocities were taken at, stored in each frame's
     /// `shear_rate` (`jam analyze` subtracts the affine flow `u(y)` from
@@ -491,24 +492,14 @@ impl<R: BufRead> DumpReader<R> {
 
     /// The strain and offset of a frame (see [`DumpOptions::strain`]).
     fn strain(&self, head: &FrameHead) -> Result<(f64, f64), DumpError> {
-        let l = head.bx.length;
-        let Some(s) = self.options.strain else {
-            let strain = wrap_coordinate(head.bx.tilt, l) / l;
-            return Ok((strain, offset_for_strain(l, strain)));
-        };
-        let strain = s.at_step_zero + s.per_step * head.timestep as f64;
-        let offset = offset_for_strain(l, strain);
-        if !strain.is_finite() || circular_distance(head.bx.tilt, offset, l) > 1e-9 * l {
-            return Err(parse_err(
-                head.box_line,
-                format!(
-                    "a tilt xy equal modulo L to the offset of the given strain {strain} at timestep {} (L * frac(strain) = {offset})",
-                    head.timestep
-                ),
-                &format!("xy = {}", head.bx.tilt),
-            ));
-        }
-        Ok((strain, offset))
+        strain_of_tilt(
+            head.bx.length,
+            head.bx.tilt,
+            head.timestep,
+            &self.options,
+            1e-9,
+        )
+        .map_err(|(expected, found)| parse_err(head.box_line, expected, &found))
     }
 
     /// The atom lines, as atoms sorted by id.
@@ -558,57 +549,139 @@ impl<R: BufRead> DumpReader<R> {
         let atoms = self.read_atoms(&head, &cols)?;
         let l = head.bx.length;
         check_plane(&atoms, l)?;
-        let half = 0.5 * l;
-        if let Some(a) = atoms.iter().find(|a| a.diameter > half) {
-            return Err(parse_err(
-                a.line,
-                format!(
-                    "a diameter at most L/2 = {half} (beyond it a pair can touch through two images and jam's minimum image fails)"
-                ),
-                &format!("diameter {}", a.diameter),
-            ));
-        }
-        let bx = LeesEdwardsBox::new(l, strain);
-        let d_min = atoms
+        let foreign: Vec<ForeignParticle> = atoms
             .iter()
-            .map(|a| a.diameter)
-            .fold(f64::INFINITY, f64::min);
-        let rate = self.options.shear_rate;
-        let mut particles = Particles::default();
-        let mut velocity = cols.velocity.map(|_| Vec::with_capacity(atoms.len()));
-        for (k, a) in atoms.iter().enumerate() {
-            let q = bx.wrap(a.pos);
-            particles.pos.push(q);
-            particles.diameter.push(a.diameter);
-            particles.species.push(if a.diameter <= d_min {
-                Species::Small
-            } else {
-                Species::Big
-            });
-            particles.id.push(
-                u32::try_from(k)
-                    .map_err(|_| parse_err(a.line, "at most 2^32 atoms", &head.n.to_string()))?,
-            );
-            if let (Some(v), Some(w)) = (velocity.as_mut(), a.velocity) {
-                // Through the top (bottom) the full velocity loses (gains)
-                // gammadot L, the Lees–Edwards image of the flow.
-                let images = ((a.pos.y - q.y) / l).round();
-                v.push(DVec2::new(w.x - images * rate * l, w.y));
-            }
-        }
-        let phi = particles.packing_fraction(l);
-        Ok(Some(XyzFrame {
+            .map(|a| ForeignParticle {
+                pos: a.pos,
+                diameter: a.diameter,
+                velocity: a.velocity,
+            })
+            .collect();
+        let frame = FrameHeader {
             length: l,
             strain,
-            lees_edwards_offset: offset,
-            shear_rate: rate,
+            offset,
+            shear_rate: self.options.shear_rate,
             time: head.time.unwrap_or(0.0),
             step: head.timestep,
-            phi,
-            particles,
-            velocity,
-        }))
+        };
+        foreign_frame(&frame, &foreign)
+            .map_err(|(k, expected, found)| parse_err(atoms[k].line, expected, &found))
+            .map(Some)
     }
+}
+
+/// The strain and Lees–Edwards offset of a frame of another code from its
+/// box tilt `xy` and timestep (see [`DumpOptions::strain`]); a given strain
+/// must give the tilt modulo `L` to `tolerance L` (the precision the file
+/// stores the box in). The error is (what was expected, what was found).
+pub(crate) fn strain_of_tilt(
+    l: f64,
+    tilt: f64,
+    timestep: u64,
+    options: &DumpOptions,
+    tolerance: f64,
+) -> Result<(f64, f64), (String, String)> {
+    let Some(s) = options.strain else {
+        let strain = wrap_coordinate(tilt, l) / l;
+        return Ok((strain, offset_for_strain(l, strain)));
+    };
+    let strain = s.at_step_zero + s.per_step * timestep as f64;
+    let offset = offset_for_strain(l, strain);
+    if !strain.is_finite() || circular_distance(tilt, offset, l) > tolerance * l {
+        return Err((
+            format!(
+                "a tilt xy equal modulo L to the offset of the given strain {strain} at timestep {timestep} (L * frac(strain) = {offset})"
+            ),
+            format!("xy = {tilt}"),
+        ));
+    }
+    Ok((strain, offset))
+}
+
+/// What a frame of another code says besides its particles.
+pub(crate) struct FrameHeader {
+    pub length: f64,
+    pub strain: f64,
+    pub offset: f64,
+    pub shear_rate: f64,
+    pub time: f64,
+    pub step: u64,
+}
+
+/// One particle of another code's frame, in id order, in the frame's box
+/// coordinates (not yet wrapped).
+pub(crate) struct ForeignParticle {
+    pub pos: DVec2,
+    pub diameter: f64,
+    pub velocity: Option<DVec2>,
+}
+
+/// jam's frame from another code's particles: positions wrapped into jam's
+/// box, ids `0..N` in the given order, species by diameter (the smallest is
+/// small, every other big: other codes' types name no size), full
+/// velocities carried across the Lees–Edwards boundary. Refuses a diameter
+/// above `L/2`, where the minimum image fails (as `jam run` does); the
+/// error is (index of the particle, expected, found).
+pub(crate) fn foreign_frame(
+    head: &FrameHeader,
+    atoms: &[ForeignParticle],
+) -> Result<XyzFrame, (usize, String, String)> {
+    let l = head.length;
+    let half = 0.5 * l;
+    if let Some(k) = atoms.iter().position(|a| a.diameter > half) {
+        return Err((
+            k,
+            format!(
+                "a diameter at most L/2 = {half} (beyond it a pair can touch through two images and jam's minimum image fails)"
+            ),
+            format!("diameter {}", atoms[k].diameter),
+        ));
+    }
+    let bx = LeesEdwardsBox::new(l, head.strain);
+    let d_min = atoms
+        .iter()
+        .map(|a| a.diameter)
+        .fold(f64::INFINITY, f64::min);
+    let rate = head.shear_rate;
+    let mut particles = Particles::default();
+    let with_velocity = atoms.first().is_some_and(|a| a.velocity.is_some());
+    let mut velocity = with_velocity.then(|| Vec::with_capacity(atoms.len()));
+    for (k, a) in atoms.iter().enumerate() {
+        let q = bx.wrap(a.pos);
+        particles.pos.push(q);
+        particles.diameter.push(a.diameter);
+        particles.species.push(if a.diameter <= d_min {
+            Species::Small
+        } else {
+            Species::Big
+        });
+        particles.id.push(u32::try_from(k).map_err(|_| {
+            (
+                k,
+                "at most 2^32 particles".to_string(),
+                atoms.len().to_string(),
+            )
+        })?);
+        if let (Some(v), Some(w)) = (velocity.as_mut(), a.velocity) {
+            // Through the top (bottom) the full velocity loses (gains)
+            // gammadot L, the Lees–Edwards image of the flow.
+            let images = ((a.pos.y - q.y) / l).round();
+            v.push(DVec2::new(w.x - images * rate * l, w.y));
+        }
+    }
+    let phi = particles.packing_fraction(l);
+    Ok(XyzFrame {
+        length: l,
+        strain: head.strain,
+        lees_edwards_offset: head.offset,
+        shear_rate: rate,
+        time: head.time,
+        step: head.step,
+        phi,
+        particles,
+        velocity,
+    })
 }
 
 /// Every atom at the same z, to `1e-9 L`: a spread in z is a 3D packing,

@@ -23,6 +23,7 @@ pub mod cells;
 pub mod error;
 pub mod forces;
 pub mod geometry;
+pub mod gsd;
 pub mod lammps;
 pub mod neighbour;
 pub mod pair;

@@ -25,53 +25,15 @@ use jam_core::{
 /// The ASE release the test is pinned to.
 const ASE: &str = "3.30.0";
 
-fn tail(bytes: &[u8]) -> String {
-    let s = String::from_utf8_lossy(bytes);
-    let lines: Vec<&str> = s.lines().collect();
-    lines[lines.len().saturating_sub(15)..].join("\n")
-}
+#[path = "support/pyvenv.rs"]
+mod pyvenv;
+use pyvenv::tail;
 
 /// A virtual environment with `ase==ASE`, made once under the target dir.
 fn ase_python() -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("ase-{ASE}-venv"));
-    let python = dir.join("bin").join("python");
-    let done = dir.join("jam-installed");
-    if done.exists() {
-        return python;
-    }
-    let base = std::env::var("JAM_TEST_PYTHON").unwrap_or_else(|_| "python3".into());
-    let venv = Command::new(&base)
-        .args(["-m", "venv", "--clear"])
-        .arg(&dir)
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run {base} to make a virtual environment: {e}"));
-    assert!(
-        venv.status.success(),
-        "`{base} -m venv` failed (install python3-venv, or set JAM_TEST_PYTHON):\n{}",
-        tail(&venv.stderr)
-    );
-    let pip = Command::new(&python)
-        .args([
-            "-m",
-            "pip",
-            "install",
-            "--disable-pip-version-check",
-            "--quiet",
-            "--timeout",
-            "30",
-            "--retries",
-            "2",
-            &format!("ase=={ASE}"),
-        ])
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run pip in {}: {e}", dir.display()));
-    assert!(
-        pip.status.success(),
-        "pip could not install ase=={ASE} (this test needs PyPI the first time; it does not pass without ASE):\n{}",
-        tail(&pip.stderr)
-    );
-    std::fs::write(&done, ASE).unwrap();
-    python
+    pyvenv::venv_with(&format!("ase-{ASE}-venv"), &[&format!("ase=={ASE}")])
+        .join("bin")
+        .join("python")
 }
 
 /// A random bidisperse packing at phi = 0.85, sheared affinely to strain

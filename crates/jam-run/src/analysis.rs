@@ -5,6 +5,7 @@
 use std::io::{self, BufRead};
 
 use glam::DVec2;
+use jam_core::gsd::{GsdError, is_gsd, read_gsd};
 use jam_core::lammps::{DumpError, DumpOptions, is_dump, read_dump};
 use jam_core::{
     CellGridForces, CoreError, ForceField, Harmonic, LeesEdwardsBox, XyzError, XyzFrame,
@@ -59,22 +60,45 @@ pub enum StoredFramesError {
     /// A malformed LAMMPS dump (or one jam's model cannot hold).
     #[error("{0}")]
     Dump(#[from] DumpError),
+    /// A malformed GSD file (or one jam's model cannot hold).
+    #[error("{0}")]
+    Gsd(#[from] GsdError),
 }
 
 /// Every frame of a stored file: a LAMMPS dump when it starts with an
-/// `ITEM:` line (`ITEM: TIMESTEP`), extended XYZ otherwise
-/// (docs/interop/lammps_analyze.md). A dump's strain is its offset over
-/// `L` and its velocities the nonaffine ones ([`DumpOptions::default`]).
+/// `ITEM:` line (`ITEM: TIMESTEP`), a GSD file (HOOMD-blue's) when it starts
+/// with GSD's magic number, extended XYZ otherwise
+/// (docs/interop/lammps_analyze.md). A dump's or GSD file's strain is its
+/// offset over `L` and its velocities the nonaffine ones
+/// ([`DumpOptions::default`]; [`read_stored_frames_with`] takes others).
 ///
 /// # Errors
-/// [`StoredFramesError`]: gzip refused, the reader's line-numbered error.
-pub fn read_stored_frames<R: BufRead>(mut reader: R) -> Result<Vec<XyzFrame>, StoredFramesError> {
+/// [`StoredFramesError`]: gzip refused, the reader's line-numbered (GSD:
+/// byte-numbered) error.
+pub fn read_stored_frames<R: BufRead>(reader: R) -> Result<Vec<XyzFrame>, StoredFramesError> {
+    read_stored_frames_with(reader, &DumpOptions::default())
+}
+
+/// [`read_stored_frames`] with what a dump or GSD file does not say: the
+/// strain of each timestep and the shear rate of its velocities. A GSD
+/// file is read into memory first (its index is at its end).
+///
+/// # Errors
+/// As [`read_stored_frames`].
+pub fn read_stored_frames_with<R: BufRead>(
+    mut reader: R,
+    options: &DumpOptions,
+) -> Result<Vec<XyzFrame>, StoredFramesError> {
     let head = reader.fill_buf()?;
     if head.starts_with(&[0x1f, 0x8b]) {
         return Err(StoredFramesError::Gzip);
     }
-    if is_dump(head) {
-        Ok(read_dump(reader, &DumpOptions::default())?)
+    if is_gsd(head) {
+        let mut bytes = Vec::new();
+        reader.read_to_end(&mut bytes)?;
+        Ok(read_gsd(io::Cursor::new(bytes), options)?)
+    } else if is_dump(head) {
+        Ok(read_dump(reader, options)?)
     } else {
         Ok(read_frames(reader)?)
     }
