@@ -155,7 +155,8 @@ struct SweepArgs {
 
 #[derive(Args)]
 struct AnalyzeCli {
-    /// Extended-XYZ files (every frame is analysed).
+    /// Extended-XYZ files, LAMMPS dumps or GSD files (every frame is
+    /// analysed; the format is told from the content).
     #[arg(required = true)]
     files: Vec<PathBuf>,
     /// Print a JSON array instead of CSV.
@@ -176,6 +177,19 @@ struct AnalyzeCli {
     /// Directory for corr.csv and windows.csv (default: current directory).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// LAMMPS dumps and GSD files: the strain at timestep 0. With
+    /// --strain-per-step, each frame's strain is strain0 + strain-per-step *
+    /// timestep (checked against the box tilt); without, offset / L.
+    #[arg(long, requires = "strain_per_step")]
+    strain0: Option<f64>,
+    /// LAMMPS dumps and GSD files: the strain added per timestep (rate * dt).
+    #[arg(long, requires = "strain0")]
+    strain_per_step: Option<f64>,
+    /// LAMMPS dumps and GSD files: the shear rate their velocities were
+    /// taken at; the affine flow is subtracted from them for --corr and
+    /// --windows (0: the velocities are the nonaffine ones).
+    #[arg(long, default_value_t = 0.0)]
+    rate: f64,
 }
 
 #[derive(Args)]
@@ -340,6 +354,16 @@ fn main() -> ExitCode {
             grid_h: a.grid_h,
             centres: a.centres,
             out: a.out,
+            dump: jam_core::lammps::DumpOptions {
+                strain: a
+                    .strain0
+                    .zip(a.strain_per_step)
+                    .map(|(at_step_zero, per_step)| jam_core::lammps::DumpStrain {
+                        at_step_zero,
+                        per_step,
+                    }),
+                shear_rate: a.rate,
+            },
         }),
         Command::Fit(a) => {
             let range = match a.range.as_deref().map(parse_range).transpose() {
