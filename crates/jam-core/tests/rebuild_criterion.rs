@@ -6,7 +6,7 @@
 //! O(N^2) [`BruteForce`] pair search, which must find every contact the list
 //! finds while an unlisted pair is sheared (affine flow under Lees–Edwards)
 //! into contact.
-#![allow(clippy::unwrap_used)]
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use glam::DVec2;
 use jam_core::{

@@ -3,7 +3,7 @@
 //! docs/model.md, "Extended XYZ": a count line, a comment line with
 //! `Lattice` and `Properties`, then one line per particle; lines are
 //! numbered from 1 over the whole file, across frames).
-#![allow(clippy::unwrap_used)]
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use glam::DVec2;
 use jam_core::{Species, XyzError, read_frames};
@@ -121,10 +121,9 @@ fn missing_lattice_or_properties_is_refused() {
     ));
     assert_eq!(expected, "Lattice=\"...\"");
     // Keys are case-insensitive.
-    let lower =
-        format!("lattice=\"5 0 0 0 5 0 0 0 1\" properties=id:I:1:type:S:1:pos:R:3:radius:R:1");
+    let lower = "lattice=\"5 0 0 0 5 0 0 0 1\" properties=id:I:1:type:S:1:pos:R:3:radius:R:1";
     assert_eq!(
-        read_frames(frame(&lower, &[P0, P1]).as_bytes())
+        read_frames(frame(lower, &[P0, P1]).as_bytes())
             .unwrap()
             .len(),
         1
