@@ -147,9 +147,11 @@ fn strip_hanging_off_rigid_cluster_peels_away() {
 
 #[test]
 fn long_cascade_at_full_size_is_fast() {
-    // N = 262144: the whole strip peels one pair at a time, about N/2
-    // rounds of the naive algorithm, but one queue pass here.
-    let n = 262_144;
+    // N = 2^21: the whole strip peels one pair at a time, about N/2 rounds
+    // of a naive round-by-round algorithm (each a pass over all N
+    // particles: ~N^2/2 = 2.2e12 operations, hours), but one queue pass
+    // here (~8N operations, well under a second on one shared core).
+    let n = 1 << 21;
     let contacts = strip(n as u32 / 2, 0);
     let t = std::time::Instant::now();
     let r = remove_rattlers(n, &contacts).unwrap();
@@ -158,9 +160,14 @@ fn long_cascade_at_full_size_is_fast() {
     assert_eq!(r.contacts_remaining, 0);
     assert_eq!(r.z_nr, 0.0);
     approx::assert_relative_eq!(r.z, 2.0 * contacts.len() as f64 / n as f64);
-    // The naive algorithm needs ~N^2/2 = 3e10 operations here; one queue
-    // pass takes milliseconds. The bound is loose for shared CI machines.
-    assert!(elapsed.as_secs_f64() < 10.0, "took {elapsed:?}");
+    // Not a speed test: the whole test takes 0.4 s on a 2-core machine at
+    // load 12; the bound sits ~700 times above that and far below the
+    // naive algorithm (2.2e12 operations: over ten minutes at 3e9/s), so it
+    // fails only on a hang or on a peel that is quadratic in N.
+    assert!(
+        elapsed.as_secs_f64() < 300.0,
+        "took {elapsed:?}: a hang, or a peel quadratic in N"
+    );
 }
 
 #[test]
