@@ -369,3 +369,52 @@ fn a_list_built_below_an_integer_strain_is_exact_above_it() {
         assert!(f[0].length() > 1e-3);
     }
 }
+
+#[test]
+fn polydisperse_contact_list_equals_brute_force() {
+    // Three distinct diameters take the list's general (non-class) path;
+    // its contact list must be the brute-force one.
+    let mut p = Particles {
+        pos: vec![
+            DVec2::new(1.0, 1.0),
+            DVec2::new(2.0, 1.2),
+            DVec2::new(1.4, 2.0),
+            DVec2::new(6.0, 9.7),
+            DVec2::new(6.3, 0.3),
+        ],
+        diameter: vec![1.0, 1.2, 1.4, 1.0, 1.2],
+        species: vec![Species::Small; 5],
+        id: vec![0, 1, 2, 3, 4],
+    };
+    let bx = LeesEdwardsBox::new(L, 0.4);
+    let mut list = VerletList::new(Harmonic::default(), SKIN).unwrap();
+    list.sort_on_rebuild = false;
+    list.prepare(&mut p, &bx, hint_at(0.4)).unwrap();
+    let mut f = vec![DVec2::ZERO; p.len()];
+    let sums = list
+        .compute(&p, &p.pos.clone(), &bx, Request::ALL, &mut f)
+        .unwrap();
+    let mut fb = vec![DVec2::ZERO; p.len()];
+    let brute = BruteForce::new(Harmonic::default())
+        .compute(&p, &p.pos, &bx, Request::ALL, &mut fb)
+        .unwrap();
+    let sorted = |c: &[[u32; 2]]| {
+        let mut v: Vec<[u32; 2]> = c
+            .iter()
+            .map(|&[a, b]| {
+                [
+                    p.id[a as usize].min(p.id[b as usize]),
+                    p.id[a as usize].max(p.id[b as usize]),
+                ]
+            })
+            .collect();
+        v.sort_unstable();
+        v
+    };
+    assert!(brute.contacts >= 3, "{}", brute.contacts);
+    assert_eq!(sums.contacts, brute.contacts);
+    assert_eq!(sorted(&sums.contact_list), sorted(&brute.contact_list));
+    for (a, b) in f.iter().zip(&fb) {
+        assert!((*a - *b).length() < 1e-12);
+    }
+}

@@ -174,3 +174,37 @@ fn scale_does_not_change_the_rule() {
         assert!((est.std_error / (f * block_average(&s).unwrap().std_error) - 1.0).abs() < 1e-9);
     }
 }
+
+#[test]
+fn anticorrelated_samples_plateau_where_the_pairs_cancel() {
+    // x_t = (-1)^t + small noise: e_0 is large, and pair means cancel the
+    // alternation, so level 1 already passes rule 2 (tau_1 << 1/4). Rule 3
+    // compares only higher levels: the large e_0 below must not count.
+    let s: Vec<f64> = (0..4096u64)
+        .map(|t| if t % 2 == 0 { 1.0 } else { -1.0 } + 0.01 * uniform(t))
+        .collect();
+    let k = check(&s).unwrap();
+    assert_eq!(k, 1);
+    let est = block_average(&s).unwrap();
+    assert!(est.tau_int < 0.01, "{}", est.tau_int);
+}
+
+#[test]
+fn a_constant_series_has_every_level_at_zero_error() {
+    for n in [4usize, 7, 100, 1024] {
+        let est = block_average(&vec![3.25; n]).unwrap();
+        let refl = reference_levels(&vec![3.25; n]);
+        assert_eq!(est.levels.len(), refl.len());
+        for (l, r) in est.levels.iter().zip(&refl) {
+            assert_eq!((l.block_size, l.n_blocks), (r.0, r.1), "n {n}");
+            assert_eq!((l.std_error, l.std_error_uncertainty), (0.0, 0.0));
+        }
+        assert_eq!(est.mean, 3.25);
+        assert_eq!((est.std_error, est.naive_std_error), (0.0, 0.0));
+        assert_eq!(est.tau_int, 0.5);
+        assert_eq!(est.independent_blocks, n as f64);
+        assert!(est.plateau);
+        assert_eq!(est.chosen_level, 0);
+        assert_eq!(est.warning(), None);
+    }
+}
