@@ -23,11 +23,11 @@ use std::time::{Duration, Instant};
 
 const JAM: &str = env!("CARGO_BIN_EXE_jam");
 
-/// Two tasks (two replicas of one chain of two rates, N = 1024, 32500
-/// steps) of about 50 s each on a busy 2-core machine: with
-/// `--time=1` and a lead of 58 s, Slurm's signal comes 2-32 s after a
-/// task's start (slurmctld checks limits about every 30 s), so every task
-/// is stopped and requeued at least once.
+/// Two tasks (two replicas of one chain of two rates, N = 1024, strains
+/// calibrated to about [`TASK_SECONDS`] per task): with `--time=1` and a
+/// lead of 58 s, Slurm's signal comes 2-32 s after a task's start
+/// (slurmctld checks limits about every 30 s), so every task is stopped
+/// and requeued at least once.
 const CAMPAIGN: &str = r#"
 out = "out"
 replicas = 2
@@ -287,6 +287,50 @@ impl Drop for Cluster {
     }
 }
 
+/// Wall seconds one task should take on its own: beyond the 2-32 s in
+/// which Slurm's signal comes, so that every task is stopped mid-run.
+const TASK_SECONDS: f64 = 45.0;
+
+/// The strains `S1,S2` of the two rates that make one task take about
+/// `seconds` here: a 2000-step run of the same system measures the speed
+/// (on a faster or less busy machine the tasks get longer strains, so that
+/// Slurm's signal still comes mid-run). Steps of a task: `250 S1 + 500 S2`
+/// (dt 0.2 at rates 2e-2 and 1e-2), with `S2 = 0.8 S1`.
+fn calibrated_strains(root: &Path, seconds: f64) -> String {
+    let dir = root.join("calibration");
+    let started = Instant::now();
+    let args = [
+        "run",
+        "--out",
+        dir.to_str().unwrap(),
+        "--n",
+        "1024",
+        "--seed",
+        "3",
+        "--rate",
+        "2e-2",
+        "--strain",
+        "8",
+        "--transient",
+        "0.5",
+        "--corr-every",
+        "0.02",
+        "--window-every",
+        "0.1",
+        "--checkpoint-every",
+        "0.5",
+        "--centres",
+        "4",
+        "--threads",
+        "1",
+        "--quiet",
+    ];
+    ok(&jam(&args), "calibration run");
+    let steps_per_s = 2000.0 / started.elapsed().as_secs_f64();
+    let s1 = (seconds * steps_per_s / 650.0).ceil().max(20.0);
+    format!("{s1},{}", 0.8 * s1)
+}
+
 fn jam(args: &[&str]) -> Output {
     Command::new(JAM).args(args).output().unwrap()
 }
@@ -332,7 +376,8 @@ fn a_campaign_run_as_a_slurm_array_with_requeues_collects_the_local_bits() {
     let root = tmp.path();
     let mut cluster = Cluster::start(root);
 
-    let strains = std::env::var("JAM_TEST_SLURM_STRAINS").unwrap_or_else(|_| "50,40".into());
+    let strains = std::env::var("JAM_TEST_SLURM_STRAINS")
+        .unwrap_or_else(|_| calibrated_strains(root, TASK_SECONDS));
     let (s1, s2) = strains.split_once(',').unwrap();
     let file = root.join("campaign.toml");
     fs::write(
@@ -371,6 +416,7 @@ fn a_campaign_run_as_a_slurm_array_with_requeues_collects_the_local_bits() {
     let job = ok(&sub, "sbatch").trim().to_string();
     let started = Instant::now();
     let mut released = 0;
+    let mut pending_since = std::collections::HashMap::new();
     cluster.wait_for(
         "the array's tasks to finish",
         Duration::from_secs(900),
@@ -379,13 +425,25 @@ fn a_campaign_run_as_a_slurm_array_with_requeues_collects_the_local_bits() {
             let text = String::from_utf8_lossy(&q.stdout).into_owned();
             for line in text.lines() {
                 let f: Vec<&str> = line.split_whitespace().collect();
-                // A requeued task waits for its BeginTime (about 2 minutes): release it.
+                // A requeued task waits for its BeginTime (about 2 minutes):
+                // release it, but only 10 s after its requeue, once the
+                // node has cleaned up its last run (released at once, a
+                // task was once launched while its old run was still being
+                // torn down, and failed).
                 if let [id, "PENDING", "BeginTime"] = f.as_slice() {
-                    let r = c.slurm(
-                        "scontrol",
-                        &["update", &format!("JobId={id}"), "StartTime=now"],
-                    );
-                    released += usize::from(r.status.success());
+                    let since = *pending_since
+                        .entry(id.to_string())
+                        .or_insert_with(Instant::now);
+                    if since.elapsed() > Duration::from_secs(10) {
+                        let r = c.slurm(
+                            "scontrol",
+                            &["update", &format!("JobId={id}"), "StartTime=now"],
+                        );
+                        released += usize::from(r.status.success());
+                        pending_since.remove(*id);
+                    }
+                } else if let [id, ..] = f.as_slice() {
+                    pending_since.remove(*id);
                 }
             }
             q.status.success() && text.trim().is_empty()
@@ -396,10 +454,19 @@ fn a_campaign_run_as_a_slurm_array_with_requeues_collects_the_local_bits() {
     // Every array task completed, after at least one stop and requeue each.
     let shown = cluster.slurm("scontrol", &["-o", "show", "job", &job]);
     let shown = String::from_utf8_lossy(&shown.stdout).into_owned();
+    let task_logs = || {
+        (0..2)
+            .map(|i| {
+                fs::read_to_string(out.join(format!("slurm/task-{i}.log"))).unwrap_or_default()
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
     for line in shown.lines() {
         assert!(
             line.contains("JobState=COMPLETED"),
-            "{line}\n{}",
+            "{line}\n{}\n{}",
+            task_logs(),
             cluster.logs()
         );
     }
@@ -430,6 +497,6 @@ fn a_campaign_run_as_a_slurm_array_with_requeues_collects_the_local_bits() {
         );
     }
     println!(
-        "local {local_secs:.0} s, Slurm {slurm_secs:.0} s, requeues per task {requeues:?}, begin times released {released}"
+        "strains {s1},{s2}: local {local_secs:.0} s, Slurm {slurm_secs:.0} s, requeues per task {requeues:?}, begin times released {released}"
     );
 }
