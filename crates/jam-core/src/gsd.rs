@@ -194,6 +194,13 @@ impl<R: Read + Seek> GsdFile<R> {
         for (k, e) in index.chunks_exact(32).enumerate() {
             let at = index_at + 32 * k as u64;
             let frame = u64_at(e, 0);
+            if frame >= index_entries {
+                return Err(format_err(
+                    at,
+                    format!("a frame number below the index's {index_entries} entries"),
+                    frame.to_string(),
+                ));
+            }
             let n = u64_at(e, 8);
             let location = u64_at(e, 16);
             if location == 0 {
@@ -422,8 +429,30 @@ impl<R: Read + Seek> GsdFile<R> {
 /// why jam's model cannot hold it); [`GsdError::Io`] when reading fails.
 pub fn read_gsd<R: Read + Seek>(r: R, options: &DumpOptions) -> Result<Vec<XyzFrame>, GsdError> {
     let mut file = GsdFile::open(r)?;
-    // A frame that writes no chunk of its own takes every chunk from frame
-    // 0, so the frames are 0 ..= the last one in the index.
+    // The frames are 0 ..= the last one in the index (each below the
+    // index's size, so at most one per 32 bytes of file). A frame may take
+    // any chunk from frame 0, its positions too, so a small file can name
+    // many copies of one configuration: what is built is bounded by
+    // `EXPANSION` times the particles the file could hold itself.
+    const EXPANSION: u64 = 64;
     let count = file.frames.keys().next_back().map_or(0, |last| last + 1);
-    (0..count).map(|f| file.frame(f, options)).collect()
+    let budget = EXPANSION * (file.len / 12) + (1 << 20);
+    let mut built = 0u64;
+    let mut frames = Vec::new();
+    for f in 0..count {
+        let frame = file.frame(f, options)?;
+        built += frame.particles.len() as u64;
+        if built > budget {
+            return Err(format_err(
+                256,
+                format!(
+                    "at most {budget} particles over all frames ({EXPANSION} times what a file of {} bytes holds: frames that repeat frame 0's positions)",
+                    file.len
+                ),
+                format!("{built} by frame {f}"),
+            ));
+        }
+        frames.push(frame);
+    }
+    Ok(frames)
 }

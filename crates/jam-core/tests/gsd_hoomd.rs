@@ -245,6 +245,16 @@ fn a_hand_made_file_reads_and_its_faults_are_named() {
     let mut short = good[..cut].to_vec();
     short.extend_from_slice(&good[good.len() - 64..]);
     assert!(read_gsd(Cursor::new(short), &DumpOptions::default()).is_err());
+    // An index entry whose frame number is beyond the index's size (GSD's
+    // own reader refuses it too): a small file cannot claim many frames.
+    let mut far = good.clone();
+    let index_at = u64::from_le_bytes(far[8..16].try_into().unwrap()) as usize;
+    far[index_at..index_at + 8].copy_from_slice(&1_000_000u64.to_le_bytes());
+    let (at, msg) = error_of(far);
+    assert!(
+        at == index_at as u64 && msg.contains("frame number below"),
+        "{at} {msg}"
+    );
     // What jam's model cannot hold: 3D, a non-square box, a tilt in z, a
     // particle off the plane, a diameter above L/2.
     let (_, msg) = error_of(two_disks([6.0, 6.0, 0.0, 0.1, 0.0, 0.0], 0.0, 3));
