@@ -27,11 +27,12 @@
 # mutant here.
 #
 # Measured on the 2-core development machine shared with other builds
-# (load 4-8), warm dependency cache: about 30 s per jam-fit mutant and
-# 60-90 s per jam-core mutant (build + tests); the sets below hold about
-# 250 mutants, about 3 hours in all. The first run with an empty cache adds
-# about 25 minutes of dependency builds. Run one set (e.g. `report`, 40
-# mutants, about 20 minutes) after changing the code it covers.
+# (load 4-8), one job, warm dependency cache (docs/reliability.md, "Mutation
+# testing"): report 41 mutants in 32 min (with doctests), covers 28 in
+# 24 min, plateau 34 in 9 min; per mutant about 15 s (jam-observables),
+# 45 s (jam-fit), 50 s (jam-core). All 486 mutants of the sets below take
+# about 5 hours; the first run with an empty cache adds about 25 minutes of
+# dependency builds. Run the set of the code you changed.
 set -euo pipefail
 
 cd "$(dirname "$0")/.."
@@ -50,7 +51,8 @@ sets=(
   "harmonic|jam-core|crates/jam-core/src/pair/harmonic.rs|Harmonic>::(force|force_over_r|energy)"
   "forces|jam-core|crates/jam-core/src/forces.rs|PairSums::add_pair|PairSums::merge|pair_force"
   "xyz|jam-core|crates/jam-core/src/xyz.rs|check_ids|parse_comment|parse_properties|parse_lattice|parse_header|read_count|check_diameters_fit"
-  "blocking|jam-observables|crates/jam-observables/src/blocking.rs|find_plateau|block_average"
+  "plateau|jam-observables|crates/jam-observables/src/blocking.rs|find_plateau|constant_estimate|BlockingEstimate::warning"
+  "blocking|jam-observables|crates/jam-observables/src/blocking.rs|block_average"
   "jackknife|jam-run|crates/jam-run/src/fitting.rs|Jackknife::(samples|error|exp1_xi_error)"
   "checkpoint|jam-run|crates/jam-run/src/checkpoint.rs|."
 )
