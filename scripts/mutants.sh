@@ -29,7 +29,7 @@
 # Measured on the 2-core development machine shared with other builds
 # (load 4-8), one job, warm dependency cache (docs/reliability.md, "Mutation
 # testing"): report 41 mutants in 32 min (with doctests), covers 28 in
-# 24 min, plateau 34 in 9 min; per mutant about 15 s (jam-observables),
+# 24 min, protocol 12 in 5 min, plateau 34 in 9 min; per mutant about 15 s (jam-observables),
 # 45 s (jam-fit), 50 s (jam-core). All 486 mutants of the sets below take
 # about 5 hours; the first run with an empty cache adds about 25 minutes of
 # dependency builds. Run the set of the code you changed.
