@@ -25,6 +25,10 @@ export PATH="$venv/bin:$PATH"
 if ! "$py" -c "import numpy, pytest, mypy, pandas, maturin" 2>/dev/null; then
     "$py" -m pip install --quiet --disable-pip-version-check numpy pytest mypy pandas maturin
 fi
+# The tests build with the `pytest` profile (root Cargo.toml: the dev profile,
+# a quick build; tests run at small N); MATURIN_PEP517_ARGS= (empty) tests
+# the release build a user's `pip install ./crates/jam-py` makes.
+export MATURIN_PEP517_ARGS=${MATURIN_PEP517_ARGS---profile pytest}
 start=$(date +%s)
 # --no-build-isolation: the venv's maturin builds (no download per run);
 # --force-reinstall --no-deps: the wheel of the current source, always.
