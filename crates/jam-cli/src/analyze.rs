@@ -135,6 +135,7 @@ mod tests {
             grid_h: 1.0,
             centres: 2,
             out: None,
+            dump: jam_core::lammps::DumpOptions::default(),
         }
     }
 
