@@ -19,6 +19,7 @@ import os
 import pathlib
 import sys
 import threading
+import time
 
 module_dir, work = sys.argv[1], pathlib.Path(sys.argv[2])
 sys.path.insert(0, module_dir)
@@ -198,10 +199,21 @@ raises(ValueError, lambda: jam.fit(x, g[:-1], L), "g has length")
 raises(ValueError, lambda: jam.fit(x[::-1], g, L), "increasing")
 
 # --- Ctrl-C: a run stops with a checkpoint and raises KeyboardInterrupt; the
-# same call continues it to the summary of a run never interrupted.
+# same call continues it to the summary of a run never interrupted. The
+# interrupt is sent when the run has started (its run.json exists), not after
+# a fixed delay, and the run is long (about a second here) against the 50 ms
+# at which jam.run checks for signals, so a fast machine cannot finish first.
 long = work / "long"
-settings = dict(n=64, strain=20, rate=1e-2, transient=0.1)
-threading.Timer(0.2, _thread.interrupt_main).start()
+settings = dict(n=512, strain=20, rate=1e-2, transient=0.1)
+
+
+def _interrupt_once_started(run_dir):
+    while not (run_dir / "run.json").exists():
+        time.sleep(0.001)
+    _thread.interrupt_main()
+
+
+threading.Thread(target=_interrupt_once_started, args=(long,), daemon=True).start()
 try:
     jam.run(long, **settings)
 except KeyboardInterrupt:
