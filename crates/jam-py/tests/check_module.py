@@ -18,6 +18,7 @@ import math
 import os
 import pathlib
 import sys
+import signal
 import threading
 import time
 
@@ -213,6 +214,10 @@ def _interrupt_once_started(run_dir):
     _thread.interrupt_main()
 
 
+# A process started from a background job inherits SIGINT ignored, and then
+# Python installs no KeyboardInterrupt handler and interrupt_main does
+# nothing (seen: CI launched with `... &`): install Python's own handler.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 threading.Thread(target=_interrupt_once_started, args=(long,), daemon=True).start()
 try:
     jam.run(long, **settings)
