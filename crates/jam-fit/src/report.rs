@@ -130,9 +130,10 @@ pub enum IllReason {
         unconstrained: f64,
     },
     /// Removing the term of amplitude `param` (for exp2: `b`, i.e. fitting
-    /// `b = 0`) raises chi^2 by only `delta_chi2` (in units of the error
-    /// variance), less than [`crate::MIN_TERM_DELTA_CHI2`]: the term is not
-    /// supported by the data.
+    /// `b = 0`; for exp1: `a`, i.e. fitting the constant `-b_bar` alone)
+    /// raises chi^2 by only `delta_chi2` (in units of the error variance),
+    /// less than [`crate::MIN_TERM_DELTA_CHI2`]: the term is not supported
+    /// by the data.
     TermNotSignificant {
         /// Amplitude of the term (`"b"`).
         #[serde(deserialize_with = "parameter_name")]

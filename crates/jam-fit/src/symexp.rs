@@ -385,7 +385,9 @@ const EXP1_MODEL: Spec = Spec {
         coeffs: &[1],
         lengths: &[],
     }],
-    significance: None,
+    // Without this test a constant series gets an Ok exp1 with a decay term
+    // of amplitude ~1e-8 that the data do not support.
+    significance: Some((0, "a")),
 };
 
 /// Result of the refinement: coefficients and lengths.
@@ -576,6 +578,12 @@ struct Analysis {
     non_quadratic: Vec<(usize, f64)>,
 }
 
+/// chi^2 below this is rounding noise of the data (a model that fits
+/// noise-free data exactly); changes below it are not resolved.
+fn chi2_resolution(d: &Data<'_>) -> f64 {
+    1e-12 * (0..d.n()).map(|i| (d.w(i) * d.y[i]).powi(2)).sum::<f64>()
+}
+
 fn analyse(d: &Data<'_>, bases: &[Basis], theta: &[f64]) -> Analysis {
     let n = d.n();
     let np = theta.len();
@@ -590,8 +598,7 @@ fn analyse(d: &Data<'_>, bases: &[Basis], theta: &[f64]) -> Analysis {
     let unit = scale * factor.map_or(1.0, |f| f * f);
     let cov = covariance_from_jacobian(&jac).map(|c| c * unit);
     let mut non_quadratic = Vec::new();
-    // chi^2 changes below this are rounding noise (noise-free data): no check
-    let chi2_resolution = 1e-12 * (0..n).map(|i| (d.w(i) * d.y[i]).powi(2)).sum::<f64>();
+    let chi2_resolution = chi2_resolution(d);
     if let Some(c) = &cov
         && NONLINEARITY_STEP * NONLINEARITY_STEP * unit > chi2_resolution
     {
@@ -711,7 +718,10 @@ fn fit_generic<P: IllDetermination>(
     }
     if let (true, Some((k, param))) = (interior, spec.significance) {
         let delta_chi2 = (face_chi2[k] - an.chi2) / an.unit;
-        if delta_chi2 < MIN_TERM_DELTA_CHI2 {
+        // Where the model without the term already fits to rounding
+        // (noise-free data), both chi^2 are rounding noise and their ratio
+        // means nothing (or is 0/0): the term is not needed.
+        if face_chi2[k] <= chi2_resolution(d) || !(delta_chi2 >= MIN_TERM_DELTA_CHI2) {
             reasons.push(IllReason::TermNotSignificant { param, delta_chi2 });
         }
     }

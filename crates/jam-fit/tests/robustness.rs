@@ -94,11 +94,21 @@ fn degenerate_inputs() {
         check(&Ok(o.exp2.clone()));
         assert!(!o.exp2.status.is_ok());
     }
-    // exp1 on zero: nothing decays, the Jacobian is singular. (Not asserted:
-    // on the constant 1, exp1 reports Ok with a = 1.7e-8 +- 9.4e-8 and
-    // xi = 0.12 +- 0.04, a decay term the data do not support, since exp1
-    // has no significance test of its amplitude; on the ramp
-    // a e^{-x/xi} - b_bar with a large xi is a ramp to first order.)
+    // exp1 on zero: nothing decays, the Jacobian is singular. On the
+    // constant 1 the decay term is not supported by the data (before the
+    // significance test, exp1 reported Ok there with a = 1.7e-8 +- 9.4e-8).
+    // (The ramp is not asserted: a e^{-x/xi} - b_bar with a large xi is a
+    // ramp to first order.)
+    let one = vec![1.0; x.len()];
+    let e1 = fit_exp1(&x, &one, None, l, None).unwrap();
+    assert!(
+        e1.status
+            .reasons()
+            .iter()
+            .any(|r| matches!(r, IllReason::TermNotSignificant { param: "a", .. })),
+        "{:?}",
+        e1.status
+    );
     let zero = vec![0.0; x.len()];
     let e1 = fit_exp1(&x, &zero, None, l, None).unwrap();
     assert!(

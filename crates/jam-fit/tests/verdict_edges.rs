@@ -611,6 +611,44 @@ fn fit_flags_an_insignificant_second_term() {
 }
 
 #[test]
+fn exp1_flags_a_decay_term_the_data_do_not_support() {
+    // A constant plus independent noise of known sigma: the exp1 decay term
+    // improves chi^2 only by what fitting noise gives (two extra parameters,
+    // mean 2), far below 11.83: flagged for every seed. A decay of amplitude
+    // 50 sigma over a few points is significant: Ok.
+    let x = grid();
+    let sigma = 1e-3;
+    let s = vec![sigma; x.len()];
+    for seed in 0..4 {
+        let mut r = common::rng(200 + seed);
+        let y = common::noisy(&x, |_| 0.1, sigma, &mut r);
+        let fit = fit_exp1(&x, &y, Some(&s), L, None).unwrap();
+        let flagged = fit.status.reasons().iter().any(|r| match *r {
+            IllReason::TermNotSignificant { param, delta_chi2 } => {
+                assert_eq!(param, "a");
+                assert!((0.0..MIN_TERM_DELTA_CHI2).contains(&delta_chi2));
+                true
+            }
+            IllReason::AmplitudeAtBound { param, .. } => {
+                assert_eq!(param, "a");
+                true
+            }
+            _ => false,
+        });
+        assert!(flagged, "seed {seed}: {:?}", fit.status);
+    }
+    let mut r = common::rng(9);
+    let truth = Exp1Params {
+        a: 0.05,
+        xi: 2.0,
+        b_bar: -0.1,
+    };
+    let y = common::noisy(&x, |x| exp1_model(x, &truth, L), sigma, &mut r);
+    let fit = fit_exp1(&x, &y, Some(&s), L, None).unwrap();
+    assert_eq!(fit.status, FitStatus::Ok);
+}
+
+#[test]
 fn fit_flags_xi_near_half_box_from_the_truth() {
     let x = grid();
     for (xi, flagged) in [(0.3 * L, false), (0.5 * L, true)] {
