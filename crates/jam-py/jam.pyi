@@ -214,6 +214,10 @@ def fit(
 def power_law(x: ArrayLike, y: ArrayLike, sigma: Optional[ArrayLike] = None) -> dict[str, Any]:
     """y = c x^a by weighted least squares in log-log (jam fit --model power)."""
 
+def jackknife_error(estimates: ArrayLike) -> float:
+    """Jackknife standard error from leave-one-block-out estimates,
+    sqrt((n-1)/n sum (theta_i - mean)^2), as jam run's fit errors."""
+
 def load_run(dir: PathLike, *, as_pandas: bool = False) -> dict[str, Any]:
     """A run directory: run, summary, fit (dicts from JSON) and timeseries,
     corr, windows, observables (dicts of numpy arrays, or pandas DataFrames)."""

@@ -162,3 +162,18 @@ pub fn power_law<'py>(
     });
     json_to_py(py, &value)
 }
+
+/// The jackknife standard error of a quantity from its leave-one-block-out
+/// estimates theta_i (the quantity computed with block i left out, n
+/// blocks): sigma = sqrt((n - 1)/n * sum_i (theta_i - mean)^2)
+/// (jam_fit::jackknife_error, the error `jam run` gives its fit
+/// parameters over blocks of frames). estimates: a numpy array or a list
+/// of numbers.
+///
+/// Raises ValueError for fewer than 2 estimates or a value that is not
+/// finite.
+#[pyfunction]
+pub fn jackknife_error(estimates: &Bound<'_, PyAny>) -> PyResult<f64> {
+    let estimates = floats("estimates", estimates)?;
+    jam_fit::jackknife_error(&estimates).map_err(|e| PyValueError::new_err(e.to_string()))
+}

@@ -10,6 +10,7 @@
 //!   as `jam analyze --corr --windows` computes them;
 //! - `jam.fit(x, g, L)`: the fit protocol of a run
 //!   ([`jam_fit::Protocol::PAPER`]) on a `g(x)`; `jam.power_law(x, y)`;
+//!   `jam.jackknife_error(estimates)` ([`jam_fit::jackknife_error`]);
 //! - `jam.load_run(dir)`, `jam.load_sweep(dir)`: a run's or sweep's files
 //!   as numpy arrays (pandas optional);
 //! - `jam.defaults()`: the default settings of a run.
@@ -48,7 +49,7 @@ pub mod module {
     #[pymodule_export]
     use crate::corr::correlations;
     #[pymodule_export]
-    use crate::fit::{fit, power_law};
+    use crate::fit::{fit, jackknife_error, power_law};
     #[pymodule_export]
     use crate::frames::{read_frames, statics};
     #[pymodule_export]

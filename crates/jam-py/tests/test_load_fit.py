@@ -118,3 +118,25 @@ def test_power_law_against_numpy():
     assert w["params"]["a"] == pytest.approx(slope_w, rel=1e-10)
     with pytest.raises(ValueError, match="same length"):
         jam.power_law(x, y[:3])
+
+
+def test_jackknife_error_of_a_mean_is_its_standard_error():
+    # The leave-one-out means of n values have a jackknife error equal to
+    # the standard error of their mean, std(ddof=1)/sqrt(n) (an identity
+    # of the jackknife, independent of how the error is computed).
+    rng = np.random.default_rng(5)
+    v = rng.normal(3.0, 0.7, 12)
+    loo = (v.sum() - v) / (v.size - 1)
+    want = v.std(ddof=1) / np.sqrt(v.size)
+    assert jam.jackknife_error(loo) == pytest.approx(want, rel=1e-12)
+    assert jam.jackknife_error(loo.tolist()) == pytest.approx(want, rel=1e-12)
+    # A nonlinear quantity: r_max-like steps, by the formula in numpy.
+    est = np.array([4.5, 4.5, 5.5, 4.5, 3.5])
+    n = est.size
+    assert jam.jackknife_error(est) == pytest.approx(
+        np.sqrt((n - 1) / n * np.sum((est - est.mean()) ** 2)), rel=1e-14)
+    assert jam.jackknife_error([2.0, 2.0, 2.0]) == 0.0
+    with pytest.raises(ValueError, match="2"):
+        jam.jackknife_error([1.0])
+    with pytest.raises(ValueError):
+        jam.jackknife_error([1.0, float("nan")])
