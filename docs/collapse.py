@@ -1,34 +1,36 @@
 #!/usr/bin/env python3
 """Scaling collapse (paper Sec. V) and effective density (Sec. VI) from
-`jam sweep` directories at several phi.
+`jam sweep` directories at several phi, or from the table it wrote.
 
     python3 docs/collapse.py runs/phis-16384 runs/chain-16384 \
         [--csv docs/collapse-16384.csv] [--svg docs/figures/collapse-16384]
+    python3 docs/collapse.py --from-csv docs/collapse-16384.csv [--svg PREFIX]
 
 For every finished rate (a `summary.json`) it prints one markdown row with
 the exp1 xi, the collapse variables `xi gammadot^(1/z)` and
 `(phi - phi_J) / gammadot^(1/(z nu))` with the paper's 1/z = 0.27 and
 1/(z nu) = 0.26, the energy per particle E, `phi_J - phi_eff` with
 `phi_eff = phi - c E^(1/(2y))` (c = 1.54, y = 1.09) and p/gammadot; then
-the least-squares slopes of log(p/gammadot) and log xi against
-log(phi_J - phi_eff) over the points with `phi_J - phi_eff <= 0.005` (the
-paper's window), <= 0.02, and over all points, and the local slopes between
-consecutive rates of each phi; each slope with a standard error from the
-errors of the points (E's blocking error, which sets that of
-phi_J - phi_eff, and those of p/gammadot and xi), by a seeded Monte Carlo
-over the points. With --svg PREFIX it writes
-PREFIX-xi.svg (the collapse) and PREFIX-eff.svg (p/gammadot and xi against
-phi_J - phi_eff). Standard library only.
+the power laws of p/gammadot and xi against phi_J - phi_eff over the
+points with `phi_J - phi_eff <= 0.005` (the paper's window), <= 0.02, and
+over all points, and the local slopes between consecutive rates of each
+phi. Each is sweep_runs.power_law with the errors of the points (E's
+blocking error, which sets that of phi_J - phi_eff, and those of
+p/gammadot and xi) as effective variances: jam.power_law over three
+points or more (the error scaled by sqrt(chi^2/dof) where that exceeds 1),
+the line through two points with the propagated error. --from-csv
+recomputes all of it from the CSV that --csv wrote (the sweep directories
+are not kept). With --svg PREFIX it writes PREFIX-xi.svg (the collapse)
+and PREFIX-eff.svg (p/gammadot and xi against phi_J - phi_eff). Needs the
+jam package and, for --svg, matplotlib (docs/python.md).
 """
 
 import csv
 import json
-import math
 import os
-import random
 import sys
 
-from sweep_runs import config, finished_runs, svg_plot
+from sweep_runs import config, finished_runs, power_law, read_table, scatter_plot
 
 PHI_J, INV_Z, INV_ZNU, C, Y = 0.8433, 0.27, 0.26, 1.54, 1.09
 
@@ -59,62 +61,26 @@ def one_run(d):
     }
 
 
-def slope(pts):
-    """Least-squares slope of log y against log x over (x, y) points."""
-    pts = [(math.log(x), math.log(y)) for x, y in pts if x > 0 and y and y > 0]
-    if len(pts) < 2:
-        return None
-    mx = sum(p[0] for p in pts) / len(pts)
-    my = sum(p[1] for p in pts) / len(pts)
-    sxx = sum((p[0] - mx) ** 2 for p in pts)
-    return sum((p[0] - mx) * (p[1] - my) for p in pts) / sxx if sxx > 0 else None
-
-
-def slope_with_error(pts, draws=4000):
-    """(slope, standard error, points) of log y against log x over
-    (x, dx, y, dy): the error from redrawing every point within its
-    (Gaussian) errors, with a fixed seed, or, over more than two points,
-    the residual standard error of the fit where that is larger."""
-    pts = [p for p in pts if p[0] > 0 and p[2] and p[2] > 0]
-    b = slope([(x, y) for x, _, y, _ in pts])
-    if b is None:
-        return None, None, len(pts)
-    rng = random.Random(1)
-    bs = []
-    for _ in range(draws):
-        drawn = slope([(x + rng.gauss(0, dx or 0), y + rng.gauss(0, dy or 0))
-                       for x, dx, y, dy in pts])
-        if drawn is not None:
-            bs.append(drawn)
-    m = sum(bs) / len(bs)
-    err = math.sqrt(sum((v - m) ** 2 for v in bs) / (len(bs) - 1))
-    if len(pts) > 2:
-        # More than two points: the scatter about the line (which also holds
-        # any curvature, i.e. lack of fit) can exceed the points' errors.
-        lx = [math.log(x) for x, _, _, _ in pts]
-        ly = [math.log(y) for _, _, y, _ in pts]
-        mx, my = sum(lx) / len(lx), sum(ly) / len(ly)
-        sxx = sum((x - mx) ** 2 for x in lx)
-        ssr = sum((y - my - b * (x - mx)) ** 2 for x, y in zip(lx, ly))
-        err = max(err, math.sqrt(ssr / (len(pts) - 2) / sxx))
-    return b, err, len(pts)
-
-
 def exponents(sel):
     """beta and nu (with errors, and the number of points) over runs `sel`."""
-    pb = [(r["dphi_eff"], r["dphi_eff_err"], r["p_over_rate"], r["p_over_rate_err"]) for r in sel]
-    pv = [(r["dphi_eff"], r["dphi_eff_err"], r["xi"], r["xi_err"]) for r in sel if r["xi"]]
-    fmt = lambda b, e, n: "" if b is None else f"{-b:.2f} +- {e:.2f} ({n} points)"
-    return fmt(*slope_with_error(pb)), fmt(*slope_with_error(pv))
+    def law(key):
+        pts = [r for r in sel if r[key]]
+        return power_law([r["dphi_eff"] for r in pts], [r[key] for r in pts],
+                         [r[key + "_err"] for r in pts], [r["dphi_eff_err"] for r in pts])
+    fmt = lambda b, e, _, n: "" if b is None else f"{-b:.2f} +- {e:.2f} ({n} points)"
+    return fmt(*law("p_over_rate")), fmt(*law("xi"))
 
 
 def main(argv):
     dirs = [a for a in argv[1:] if not a.startswith("--")
-            and argv[argv.index(a) - 1] not in ("--csv", "--svg")]
-    if not dirs:
+            and argv[argv.index(a) - 1] not in ("--csv", "--svg", "--from-csv")]
+    if "--from-csv" in argv:
+        runs = read_table(argv[argv.index("--from-csv") + 1])
+    elif dirs:
+        runs = [one_run(d) for top in dirs for d in finished_runs(top)]
+    else:
         sys.exit(__doc__)
-    runs = sorted((one_run(d) for top in dirs for d in finished_runs(top)),
-                  key=lambda r: (r["phi"], -r["rate"]))
+    runs.sort(key=lambda r: (r["phi"], -r["rate"]))
     print("| phi | gammadot | xi (exp1) | xi gammadot^0.27 | (phi - phi_J)/gammadot^0.26 "
           "| E | phi_J - phi_eff | p/gammadot |")
     print("|---|---|---|---|---|---|---|---|")
@@ -136,7 +102,7 @@ def main(argv):
             fb, fv = exponents([a, b])
             print(f"  phi = {phi}, {a['rate']:g} -> {b['rate']:g} "
                   f"(phi_J - phi_eff {a['dphi_eff']:.4f} -> {b['dphi_eff']:.4f}): {fb}; {fv}")
-    if "--csv" in argv:
+    if "--csv" in argv and "--from-csv" not in argv:
         with open(argv[argv.index("--csv") + 1], "w", newline="") as f:
             w = csv.DictWriter(f, fieldnames=list(runs[0].keys()))
             w.writeheader()
@@ -147,17 +113,17 @@ def main(argv):
         by_phi = lambda key_x, key_y: [
             (f"phi = {phi}", [(r[key_x], r[key_y]) for r in runs if r["phi"] == phi and r[key_y]])
             for phi in phis]
-        svg_plot(f"{prefix}-xi.svg", "Scaling collapse of xi (1/z = 0.27, 1/(z nu) = 0.26)",
-                 "(phi - phi_J) / gammadot^0.26", "xi gammadot^0.27",
-                 by_phi("x_scaled", "xi_scaled"), logx=False, logy=False)
-        svg_plot(f"{prefix}-eff.svg", "p/gammadot and xi against phi_J - phi_eff",
-                 "phi_J - phi_eff", "p/gammadot and xi",
-                 [(f"p/rate, phi = {phi}", [(r["dphi_eff"], r["p_over_rate"])
-                                           for r in runs if r["phi"] == phi]) for phi in phis]
-                 + [(f"xi, phi = {phi}", [(r["dphi_eff"], r["xi"])
-                                          for r in runs if r["phi"] == phi and r["xi"]])
-                    for phi in phis],
-                 logx=True)
+        scatter_plot(f"{prefix}-xi.svg", "Scaling collapse of xi (1/z = 0.27, 1/(z nu) = 0.26)",
+                     "(phi - phi_J) / gammadot^0.26", "xi gammadot^0.27",
+                     by_phi("x_scaled", "xi_scaled"), logx=False, logy=False)
+        scatter_plot(f"{prefix}-eff.svg", "p/gammadot and xi against phi_J - phi_eff",
+                     "phi_J - phi_eff", "p/gammadot and xi",
+                     [(f"p/rate, phi = {phi}", [(r["dphi_eff"], r["p_over_rate"])
+                                               for r in runs if r["phi"] == phi]) for phi in phis]
+                     + [(f"xi, phi = {phi}", [(r["dphi_eff"], r["xi"])
+                                              for r in runs if r["phi"] == phi and r["xi"]])
+                        for phi in phis],
+                     logx=True)
 
 
 if __name__ == "__main__":
