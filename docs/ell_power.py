@@ -8,8 +8,8 @@ For each start x_lo of the exp2 fit range (the rows of the CSV that
 `docs/exp2_range.py` writes), it takes the rates (at most R) whose fit is
 well determined by the verdicts of docs/analysis.md, "Fit models" (ell <= 0.4 L, B/A >= 0.01,
 xi/ell <= 0.8, relative error of ell at most 50%, no singular Jacobian)
-and fits, with `jam fit --model power` (the binary from $JAM, default
-target/release/jam):
+and fits, with jam.power_law (jam_fit::fit_power, the fit of
+`jam fit --model power`; through sweep_runs.power_law):
 
 - ell against gammadot (weighted by ell's covariance error): 1/z' = -a;
 - xi (of the exp2 fit) against gammadot: 1/z = -a;
@@ -19,18 +19,14 @@ target/release/jam):
 Where a fit weighted by the quoted errors has chi^2/dof > 1, its exponent
 error is multiplied by sqrt(chi^2/dof) (the quoted errors are too small,
 `docs/reproduction.md`). One markdown row per start; rates used listed.
-Standard library only.
+Needs the jam package (docs/python.md).
 """
 
 import csv
-import json
 import math
-import os
-import subprocess
 import sys
-import tempfile
 
-from sweep_runs import box_length
+from sweep_runs import box_length, power_law
 
 
 def arg(argv, name, default):
@@ -50,32 +46,18 @@ def usable(r, phi):
             and all(math.isfinite(v) and v > 0 for v in (xe, ee)) and ee / ell <= 0.5)
 
 
-def power(jam, rows, column, err):
-    """jam fit --model power over (rate, column[, err]); (a, da, chi2/dof)."""
-    with tempfile.NamedTemporaryFile("w", suffix=".csv", delete=False) as f:
-        f.write("x,y" + (",sigma" if err else "") + "\n")
-        for r in rows:
-            f.write(f"{r['rate']},{r[column]}" + (f",{r[err]}" if err else "") + "\n")
-        path = f.name
-    try:
-        out = subprocess.run([jam, "fit", path, "--column", "y", "--model", "power",
-                              "--json"], capture_output=True, text=True)
-    finally:
-        os.unlink(path)
-    if out.returncode != 0:
-        return None
-    d = json.loads(out.stdout)
-    a, da = d["params"]["a"], d["stderr"]["a"]
-    chi2 = d["details"]["chi2_per_dof"]
-    if err and chi2 > 1.0:
-        da *= math.sqrt(chi2)
-    return a, da, chi2
+def power(rows, column, err):
+    """The power law of `column` against the rate (weighted by `err`, or
+    equal weights in logs without it): (a, da, chi2/dof), the error of a
+    weighted fit scaled by sqrt(chi^2/dof) where that exceeds 1."""
+    a, da, chi2, _ = power_law([float(r["rate"]) for r in rows], [float(r[column]) for r in rows],
+                               [float(r[err]) for r in rows] if err else None)
+    return None if a is None else (a, da, chi2)
 
 
 def main(argv):
     if len(argv) < 2:
         sys.exit(__doc__)
-    jam = os.environ.get("JAM", "target/release/jam")
     phi = float(arg(argv, "--phi", "0.8433"))
     max_rate = float(arg(argv, "--max-rate", "inf"))
     rows = [r for r in csv.DictReader(open(argv[1]))
@@ -89,9 +71,9 @@ def main(argv):
         if len(ok) < 3:
             print(f"| {lo:g} | {rates or '-'} | fewer than 3 usable rates | | | |")
             continue
-        ell = power(jam, ok, "ell", "ell_err")
-        xi = power(jam, ok, "xi", "xi_err")
-        ba = power(jam, ok, "B_over_A", None)
+        ell = power(ok, "ell", "ell_err")
+        xi = power(ok, "xi", "xi_err")
+        ba = power(ok, "B_over_A", None)
         fmt = lambda f, sign: "--" if f is None else f"{sign * f[0]:.3f} +- {f[1]:.3f}"
         chi = "--" if ell is None else f"{ell[2]:.2f}"
         print(f"| {lo:g} | {rates} | {fmt(ell, -1)} | {chi} | {fmt(xi, -1)} | {fmt(ba, 1)} |")

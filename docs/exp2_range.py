@@ -2,6 +2,7 @@
 """How the two-exponential fit of g(x) depends on where its range starts.
 
     python3 docs/exp2_range.py runs/chain-65536 [--from 2,3,4,5] [--csv docs/exp2-range-65536.csv]
+    python3 docs/exp2_range.py --from-csv docs/exp2-range-65536.csv
 
 For every finished rate (a `summary.json`) of every phi it runs
 `jam fit CORR --model exp2 --L L --range LO:L/2 --json` (the binary from
@@ -9,7 +10,9 @@ $JAM, default target/release/jam) for each start LO, and prints one
 markdown row per rate: xi, ell (covariance errors, inflated as `jam fit`
 does) and B/A for each start, with `*` where the fit carries a verdict
 (NonQuadraticChi2, a parameter at its bound, ...), `--` where it failed.
-Standard library only.
+--from-csv prints the table again from the CSV that --csv wrote (the sweep
+directories are not kept). Needs the jam package (docs/python.md) for the
+box side.
 """
 
 import csv
@@ -18,7 +21,7 @@ import os
 import subprocess
 import sys
 
-from sweep_runs import box_length, config, finished_runs
+from sweep_runs import box_length, config, finished_runs, read_table
 
 
 def starts(argv):
@@ -57,10 +60,40 @@ def cell(f):
             f"B/A {num(f['B_over_A'], '.3f')}{star}")
 
 
+def from_csv(path):
+    """The rows of a CSV that --csv wrote, as `fit` returns them."""
+    rows = []
+    for r in read_table(path):
+        r["flagged"] = r["flagged"] == "True"
+        r["status"] = r["status"] or ""
+        if r.get("error") is None:
+            r.pop("error", None)
+        rows.append(r)
+    return rows
+
+
 def main(argv):
     if len(argv) < 2:
         sys.exit(__doc__)
-    top, jam, los = argv[1], os.environ.get("JAM", "target/release/jam"), starts(argv)
+    if "--from-csv" in argv:
+        rows = from_csv(argv[argv.index("--from-csv") + 1])
+        los = sorted({r["from"] for r in rows})
+    else:
+        rows, los = fits(argv[1], starts(argv)), starts(argv)
+    table(rows, los)
+    if "--csv" in argv and "--from-csv" not in argv:
+        fields = ["phi", "rate", "n", "from", "xi", "xi_err", "ell", "ell_err", "B_over_A",
+                  "flagged", "status", "error"]
+        with open(argv[argv.index("--csv") + 1], "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=fields)
+            w.writeheader()
+            for r in rows:
+                w.writerow({k: r.get(k, "") for k in fields})
+
+
+def fits(top, los):
+    """`jam fit` from every start of `los` on every finished rate under `top`."""
+    jam = os.environ.get("JAM", "target/release/jam")
     rows = []
     for d in finished_runs(top):
         cfg = config(d)
@@ -69,6 +102,11 @@ def main(argv):
             f = fit(jam, os.path.join(d, "corr.csv"), length, lo)
             rows.append({"phi": cfg["phi"], "rate": abs(cfg["rate"]), "n": cfg["n"],
                          "from": lo, **f})
+    return rows
+
+
+def table(rows, los):
+    """The markdown table, one row per (phi, rate), one cell per start."""
     rows.sort(key=lambda r: (r["phi"], -r["rate"], r["from"]))
     print("| phi | gammadot | " + " | ".join(f"from x = {lo:g}" for lo in los) + " |")
     print("|---|---|" + "---|" * len(los))
@@ -77,14 +115,6 @@ def main(argv):
         cells = [cell(r) for lo in los for r in rows
                  if r["phi"] == phi and r["rate"] == rate and r["from"] == lo]
         print(f"| {phi} | {rate:g} | " + " | ".join(cells) + " |")
-    if "--csv" in argv:
-        fields = ["phi", "rate", "n", "from", "xi", "xi_err", "ell", "ell_err", "B_over_A",
-                  "flagged", "status", "error"]
-        with open(argv[argv.index("--csv") + 1], "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=fields)
-            w.writeheader()
-            for r in rows:
-                w.writerow({k: r.get(k, "") for k in fields})
 
 
 if __name__ == "__main__":

@@ -10,7 +10,9 @@ windows.csv) named INTEGRATOR-DT; heun-0.2 is the reference. For each run:
 the cost in force evaluations per strain relative to the reference, xi with
 its jackknife error, its difference from the reference in units of the
 combined error, x_min of g_y, r_max of C_rot and C_div, C_rot/C_div at large
-r and p/gammadot (the measures of docs/reproduction.py). Standard library only.
+r and p/gammadot (the measures of docs/reproduction.py), the last four with
+jackknife errors over the block sums of blocks.json (jam.jackknife_error).
+Needs the jam package (docs/python.md).
 """
 
 import csv
@@ -20,48 +22,52 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from reproduction import first_peak, one_run  # noqa: E402
-from sweep_runs import config  # noqa: E402
+from reproduction import far_ratio, first_peak, one_run, x_min_gy  # noqa: E402
+from sweep_runs import config, jam_package  # noqa: E402
 
 EVALS = {"euler": 1, "heun": 2}
 
 
-def window_measures(sum_rot, sum_div, windows, dr, length):
-    """r_max of C_rot and C_div and C_rot/C_div at r >= 0.6 L/2 from summed
-    window sums (the normalisation <|dv|^2>/2 cancels in all three)."""
-    w = []
-    for k in range(len(sum_rot)):
-        if windows[k] > 0:
-            w.append({"r": (k + 0.5) * dr, "c_rot": sum_rot[k] / windows[k],
-                      "c_div": sum_div[k] / windows[k]})
-    far = [x["c_rot"] / x["c_div"] for x in w if x["r"] >= 0.6 * length / 2]
-    return first_peak(w, "c_rot", smooth=1), first_peak(w, "c_div"), sum(far) / len(far)
+# blocks.json (docs/extract_blocks.py) keeps, per jackknife block, only the
+# sums these measures need: the window sums sum_rot, sum_div, windows, and
+# the line sums s_yy, pairs up to L/2. jam-corr's accumulators, whose
+# leave_one_out and result() a run's own jackknife uses, need every sum of
+# the checkpoint (s_xx, s_xy, the counts, sum |dv|^2), which is not
+# committed: so the all-but-one-block sums and the ratios g_y = C_yy/C_yy(0),
+# C_rot ~ sum_rot/windows, C_div ~ sum_div/windows (the normalisation
+# <|dv|^2>/2 cancels in every measure) are formed here; the measures are
+# reproduction.py's and the jackknife error is jam's (jam.jackknife_error).
 
 
-def x_min_gy(s_yy, pairs, length, n):
-    """x of the smallest g_y = C_yy(k)/C_yy(0), C_yy(k) = s_yy[k]/pairs[k],
-    0 < x < L/2, on the grid of n boxes per side."""
-    h = length / n
-    c0 = s_yy[0] / pairs[0]
-    pts = [(k * h, s_yy[k] / pairs[k] / c0) for k in range(1, len(s_yy)) if pairs[k] > 0 and k * h < length / 2]
-    return min(pts, key=lambda p: p[1])[0]
+def window_measures(t, length):
+    """r_max of C_rot and C_div and C_rot/C_div at large r from window sums."""
+    dr = t["params"]["dr"]
+    w = [{"r": (k + 0.5) * dr, "c_rot": t["sum_rot"][k] / t["windows"][k],
+          "c_div": t["sum_div"][k] / t["windows"][k]}
+         for k in range(len(t["sum_rot"])) if t["windows"][k] > 0]
+    for row in w:
+        row["c_rot_over_c_div"] = row["c_rot"] / row["c_div"]
+    return [first_peak(w, "c_rot", smooth=1), first_peak(w, "c_div"), far_ratio(w, length)]
 
 
-def jackknife(blocks, f):
-    """Jackknife error of f(sums) over leave-one-block-out sums."""
-    keys = [k for k in blocks[0] if isinstance(blocks[0][k], list) and k not in ("grid",)]
+def line_measures(t, length):
+    """x_min of g_y from line sums on the grid of t["grid"][0] boxes per side."""
+    h = length / t["grid"][0]
+    c0 = t["s_yy"][0] / t["pairs"][0]
+    g = [{"x": k * h, "g_y": t["s_yy"][k] / t["pairs"][k] / c0}
+         for k in range(len(t["s_yy"])) if t["pairs"][k] > 0]
+    return [x_min_gy(g, length)]
+
+
+def jackknife(blocks, measures):
+    """Jackknife errors of `measures(sums)` over the leave-one-block-out
+    sums of `blocks` (dicts whose list entries are summed)."""
+    keys = [k for k in blocks[0] if isinstance(blocks[0][k], list) and k != "grid"]
     total = {k: [sum(b[k][i] for b in blocks) for i in range(len(blocks[0][k]))] for k in keys}
-    est = []
-    for b in blocks:
-        loo = {k: [t - v for t, v in zip(total[k], b[k])] for k, t in total.items()}
-        est.append(f(loo))
-    n = len(est)
-    out = []
-    for j in range(len(est[0])):
-        col = [e[j] for e in est]
-        m = sum(col) / n
-        out.append(math.sqrt((n - 1) / n * sum((c - m) ** 2 for c in col)))
-    return out
+    est = [measures({**b, **{k: [t - v for t, v in zip(total[k], b[k])] for k in keys}})
+           for b in blocks]
+    jam = jam_package()
+    return [jam.jackknife_error([e[j] for e in est]) for j in range(len(est[0]))]
 
 
 def block_errors(d):
@@ -70,13 +76,9 @@ def block_errors(d):
     if not os.path.exists(path):
         return [None] * 4
     b = json.load(open(path))
-    wp = b["windows"][0]["params"]
-    length = wp["length"]
-    n = b["line"][0]["grid"][0]
-    (xe,) = jackknife(b["line"], lambda t: (x_min_gy(t["s_yy"], t["pairs"], length, n),))
-    we = jackknife(b["windows"], lambda t: window_measures(
-        t["sum_rot"], t["sum_div"], t["windows"], wp["dr"], length))
-    return [xe] + we
+    length = b["windows"][0]["params"]["length"]
+    return (jackknife(b["line"], lambda t: line_measures(t, length))
+            + jackknife(b["windows"], lambda t: window_measures(t, length)))
 
 
 def main(argv):
