@@ -31,10 +31,12 @@ pub enum Exp1Cutoff {
 pub enum ModelChoice {
     /// exp2 is well determined and is the result.
     Exp2,
-    /// exp2 was ill-determined for `reasons`; exp1 was fitted instead on
-    /// `[2, cutoff]`.
+    /// exp2 was ill-determined for `reasons`, or its start rule found no
+    /// start ([`StartOutcome::converged`] `false`); exp1 was fitted instead
+    /// on `[2, cutoff]`.
     Exp1 {
-        /// Why exp2 was rejected (its [`crate::FitStatus`] reasons).
+        /// Why exp2 was rejected (its [`crate::FitStatus`] reasons; empty
+        /// when exp2 was acceptable but no start satisfied the rule).
         reasons: Vec<IllReason>,
         /// How the exp1 range was chosen.
         cutoff: Exp1Cutoff,
@@ -99,7 +101,8 @@ pub struct StartOutcome {
     /// exp2 fits made to find it (1 for a fixed start).
     pub iterations: usize,
     /// `false` when [`StartRule::MultipleOfXi`] found no start (then the
-    /// start is the floor and the fit is the one from there).
+    /// start is the floor, the fit is the one from there, and the protocol
+    /// falls back to exp1).
     pub converged: bool,
 }
 
@@ -384,7 +387,9 @@ pub fn fit_protocol_with(
             .map(|&s| fit_exp1(x, y, sigma, l, Some((s, hi))).ok())
             .collect()
     };
-    if protocol.accepts(&exp2) {
+    // An exp2 that is acceptable but from a start the rule did not reach
+    // (no start up to L/4 has `factor * xi <= start`) is not the result.
+    if start.converged && protocol.accepts(&exp2) {
         let exp2_shifted = shifts
             .iter()
             .map(|&s| fit_exp2(x, y, sigma, l, Some((s, exp2.range.1))).ok())

@@ -167,6 +167,52 @@ fn xi_start_converges_to_the_first_point_past_xi() {
     }
 }
 
+/// An exp2 that is acceptable from every start, but whose start rule is
+/// never met below L/4 (`factor xi` beyond it), is not the result: the
+/// protocol falls back to exp1 (docs/analysis.md, "The fit range and its
+/// systematic error").
+#[test]
+fn unconverged_start_falls_back_to_exp1() {
+    let l = 150.0;
+    let truth = Exp2Params {
+        a: 1.0,
+        xi: 3.0,
+        b: 0.05,
+        ell: 12.0,
+    };
+    let x = common::grid(l, 300);
+    let y: Vec<f64> = x.iter().map(|&x| exp2_model(x, &truth, l)).collect();
+    // The floor's fit is acceptable (the exact model, the truth recovered).
+    let from_floor = fit_exp2(&x, &y, None, l, Some((DEFAULT_X_MIN, 0.5 * l))).unwrap();
+    assert!(from_floor.status.is_ok(), "{:?}", from_floor.status);
+    let protocol = Protocol {
+        start: StartRule::MultipleOfXi {
+            factor: 20.0, // 20 xi = 60 > L/4 = 37.5: never met
+            floor: DEFAULT_X_MIN,
+        },
+        ..Protocol::PAPER
+    };
+    let out = fit_protocol_with(&x, &y, None, l, &protocol).unwrap();
+    assert!(!out.start.converged);
+    assert!(
+        matches!(out.choice, ModelChoice::Exp1 { ref reasons, .. } if reasons.is_empty()),
+        "{:?}",
+        out.choice
+    );
+    // With a factor the data meet (3 xi = 9 < L/4), exp2 from there.
+    let protocol = Protocol {
+        start: StartRule::MultipleOfXi {
+            factor: 3.0,
+            floor: DEFAULT_X_MIN,
+        },
+        ..Protocol::PAPER
+    };
+    let out = fit_protocol_with(&x, &y, None, l, &protocol).unwrap();
+    assert!(out.start.converged);
+    assert_eq!(out.choice, ModelChoice::Exp2);
+    assert!(out.start.start >= 9.0 - 1e-9 && out.start.start < 9.0 + 0.5 + 1e-9);
+}
+
 /// A fixed start reproduces `fit_protocol` exactly.
 #[test]
 fn fixed_start_protocol_is_fit_protocol() {

@@ -301,8 +301,21 @@ impl Jackknife {
 /// frames; the start shift gives the systematic error beside them, and
 /// exp1's `xi` (the paper's comparison) comes with its own jackknife error.
 pub fn fit_with_jackknife(line: &LineCorrelations, blocks: &[LineAccumulator], l: f64) -> RunFit {
+    fit_with_jackknife_using(line, blocks, l, &Protocol::PAPER)
+}
+
+/// [`fit_with_jackknife`] with another protocol (a start rule of another
+/// multiple of `xi`, another shift): to measure how the results depend on
+/// the protocol's choices (docs/analysis.md, "The fit range and its
+/// systematic error"). `jam run` and `jam sweep` use [`Protocol::PAPER`].
+pub fn fit_with_jackknife_using(
+    line: &LineCorrelations,
+    blocks: &[LineAccumulator],
+    l: f64,
+    protocol: &Protocol,
+) -> RunFit {
     let (x, g) = fit_points(line);
-    let outcome = match fit_protocol_with(&x, &g, None, l, &Protocol::PAPER) {
+    let outcome = match fit_protocol_with(&x, &g, None, l, protocol) {
         Ok(o) => o,
         Err(e) => {
             let msg = e.to_string();
