@@ -36,8 +36,11 @@ except ImportError:
 assert pathlib.Path(jam.__file__).parent == pathlib.Path(module_dir), jam.__file__
 assert jam.__version__, "no __version__"
 for f in (jam.run, jam.read_frames, jam.statics, jam.fit, jam.defaults, jam.correlations,
-          jam.power_law, jam.load_run, jam.load_sweep, jam.box_length):
+          jam.power_law, jam.load_run, jam.load_sweep, jam.box_length, jam.jackknife_error):
     assert f.__doc__ and len(f.__doc__) > 100, f"{f.__name__} has no docstring"
+# jackknife_error on a list (no numpy needed): estimates 1, 2, 3 give
+# sqrt(2/3 * 2).
+assert abs(jam.jackknife_error([1.0, 2.0, 3.0]) - (4.0 / 3.0) ** 0.5) < 1e-15
 
 # --- run: N = 64 to strain 0.2 at rate 1e-2 (100 Heun steps at dt = 0.2),
 # with another Python thread counting while it steps (the GIL is released).
