@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """docs/reproduction.json from the committed tables of the N = 65536 chain
 (docs/data/chain-65536/rate-*/: run.json for N and the sampled strain,
-fit-current.json for the fit by the current protocol, docs/analysis.md
-"The fit range and its systematic error"):
+interim.json for a run still going, fit-current.json for the fit by the
+current protocol, docs/analysis.md "The fit range and its systematic
+error"; per rate the run with the most sampled strain):
 
     python3 docs/reproduction_json.py > docs/reproduction.json
 
@@ -24,6 +25,7 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 from sweep_runs import jam_package  # noqa: E402
+from sweep_runs import power_law as local_power_law  # noqa: E402
 # The paper's values, for the reader (name as the paper writes it).
 PAPER = {
     "1/z": 0.270, "1/z'": 0.415, "B/A exponent": 0.16, "nu": 1.0, "nu'": None,
@@ -38,10 +40,17 @@ def rows():
         run = json.load(open(os.path.join(d, "run.json")))
         fit = json.load(open(os.path.join(d, "fit-current.json")))
         c = run["config"]
+        # A run still going (interim.json) has sampled only part of its strain.
+        interim = os.path.join(d, "interim.json")
+        if os.path.exists(interim):
+            sampled = json.load(open(interim))["strain_sampled"]
+        else:
+            sampled = round(c["strain"] - c["transient"], 12)
         out.append({
             "rate": c["rate"],
             "n": c["n"],
-            "strain_sampled": round(c["strain"] - c["transient"], 12),
+            "run": os.path.basename(d),
+            "strain_sampled": sampled,
             "model": fit.get("model"),
             "xi": fit.get("xi"),
             "xi_error": fit.get("xi_error"),
@@ -58,7 +67,14 @@ def rows():
                 "b_over_a": fit.get("B_over_A_shifted") or [],
             },
         })
-    return sorted(out, key=lambda r: -r["rate"])
+    # One run per rate and N: the one with the most sampled strain (the long
+    # run at 1e-4 continues the short one's steady state).
+    best = {}
+    for r in out:
+        k = (r["rate"], r["n"])
+        if k not in best or r["strain_sampled"] > best[k]["strain_sampled"]:
+            best[k] = r
+    return sorted(best.values(), key=lambda r: -r["rate"])
 
 
 def power_law(x, y, s):
@@ -75,23 +91,31 @@ def exponent(rs, key, name, sign):
     base = {"name": name, "value": None, "error": None, "systematic": None,
             "n": sorted({r["n"] for r in pts}) or None,
             "rates": [r["rate"] for r in pts], "paper": PAPER[name]}
-    if len(pts) < 3:
+    if len(pts) < 2:
         base["note"] = f"{len(pts)} rates with exp2 {key}: no exponent"
         return base
     x = [r["rate"] for r in pts]
-    a, err, chi2 = power_law(x, [r[key] for r in pts], [r[key + "_error"] for r in pts])
+    if len(pts) == 2:
+        # The local slope between two rates: an effective exponent with a
+        # first-order error, not a fit over a range (no chi^2).
+        fit = lambda x, y, s: local_power_law(x, y, s)[:3]  # noqa: E731
+        base["note"] = "local slope between two rates (no fit over a range)"
+    else:
+        fit = power_law
+    a, err, chi2 = fit(x, [r[key] for r in pts], [r[key + "_error"] for r in pts])
     sys = []
     for side in (0, 1):
         ys = [r["_shifted"][key][side] if len(r["_shifted"][key]) > side else None for r in pts]
         if all(v is not None and v > 0 for v in ys):
-            a_side, _, _ = power_law(x, ys, [r[key + "_error"] for r in pts])
+            a_side, _, _ = fit(x, ys, [r[key + "_error"] for r in pts])
             sys.append(abs(a_side - a))
     base.update({
         "value": sign * a, "error": err,
         "systematic": max(sys) if sys else None, "chi2_per_dof": chi2,
     })
     if not sys:
-        base["note"] = "no start shift gives a value at every rate"
+        base["note"] = (base.get("note", "") + "; " if "note" in base else "") + \
+            "no start shift gives a value at every rate"
     return base
 
 

@@ -1440,10 +1440,15 @@ fn negative_rates_and_an_oversized_skin() {
 
 /// An exp2 that the protocol keeps only because its chi^2 is not quadratic
 /// is judged by its jackknife interval: at N = 4096, 1e-3, 2 sampled strain
-/// units the protocol's exp2 carries `NonQuadraticChi2` alone, its ell has
-/// a jackknife error above 50 %, and the run reports exp1, saying why.
+/// units, the start rule `xi <= x_s` (the protocol's before the factor 3 of
+/// `START_XI_MULTIPLE`) keeps an exp2 that carries `NonQuadraticChi2` alone,
+/// its ell has a jackknife error above 50 %, and the fit reports exp1,
+/// saying why. The run's own summary (factor 3) must agree with a refit of
+/// its checkpoint by the library with the same protocol.
 #[test]
 fn a_non_quadratic_exp2_with_a_wide_jackknife_interval_falls_back() {
+    use jam_fit::{DEFAULT_X_MIN, Protocol, StartRule};
+    use jam_run::fitting::{fit_with_jackknife, fit_with_jackknife_using};
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("run");
     run_ok(&[
@@ -1458,17 +1463,36 @@ fn a_non_quadratic_exp2_with_a_wide_jackknife_interval_falls_back() {
         "--out",
         dir.to_str().unwrap(),
     ]);
-    let fit = json(&dir.join("fit.json"));
-    assert_eq!(fit["model"], "exp2", "the protocol itself kept exp2");
-    assert_eq!(fit["non_quadratic"], true);
-    let status = fit["exp2"]["status"].as_array().unwrap();
+    let ck: jam_run::Checkpoint =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("checkpoint.json")).unwrap())
+            .unwrap();
+    let mut pooled = jam_corr::LineAccumulator::new();
+    for b in &ck.line_blocks {
+        pooled.merge(b).unwrap();
+    }
+    let line = pooled.result().unwrap();
+    let one_xi = Protocol {
+        start: StartRule::MultipleOfXi {
+            factor: 1.0,
+            floor: DEFAULT_X_MIN,
+        },
+        ..Protocol::PAPER
+    };
+    let fit = fit_with_jackknife_using(&line, &ck.line_blocks, ck.length, &one_xi);
+    assert_eq!(fit.json["model"], "exp2", "the protocol itself kept exp2");
+    assert_eq!(fit.json["non_quadratic"], true);
+    let status = fit.json["exp2"]["status"].as_array().unwrap();
     assert!(
         !status.is_empty() && status.iter().all(|r| r["reason"] == "NonQuadraticChi2"),
         "{status:?}"
     );
-    let s = json(&dir.join("summary.json"));
-    assert_eq!(s["fit"]["model"], "exp1");
-    let why = &s["fit"]["exp2_rejected_by_jackknife"];
+    let why = serde_json::to_value(&fit.summary).unwrap();
+    assert_eq!(why["model"], "exp1");
+    let why = &why["exp2_rejected_by_jackknife"];
     assert!(why["ell_jackknife_relative_error"].as_f64().unwrap() > 0.5);
     assert_eq!(why["limit"].as_f64().unwrap(), 0.5);
+    // The run's summary is the library's fit with the run's protocol.
+    let s = json(&dir.join("summary.json"));
+    let own = fit_with_jackknife(&line, &ck.line_blocks, ck.length);
+    assert_eq!(s["fit"], serde_json::to_value(&own.summary).unwrap());
 }

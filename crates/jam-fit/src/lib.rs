@@ -53,8 +53,8 @@ pub use params::{
 pub use power::fit_power;
 pub use protocol::{
     EXP1_CUTOFF_OF_L, EXP1_CUTOFF_OF_MINIMUM, Exp1Cutoff, MAX_START_ITERATIONS,
-    MINIMUM_SIGNIFICANCE, ModelChoice, Protocol, ProtocolOutcome, StartOutcome, StartRule,
-    fit_protocol, fit_protocol_with, shifted_fit_counts, start_systematic,
+    MINIMUM_SIGNIFICANCE, ModelChoice, Protocol, ProtocolOutcome, START_XI_MULTIPLE, StartOutcome,
+    StartRule, fit_protocol, fit_protocol_with, shifted_fit_counts, start_systematic,
 };
 pub use report::{
     ELL_MAX_OVER_L, ErrorSource, FitReport, FitStatus, IllDetermination, IllReason,

@@ -106,6 +106,14 @@ pub struct StartOutcome {
     pub converged: bool,
 }
 
+/// The start rule of [`Protocol::PAPER`]: the exp2 range starts at the
+/// first point `x_s >= 2` with `START_XI_MULTIPLE * xi <= x_s`. Chosen from
+/// measured g(x) (docs/analysis.md, "The fit range and its systematic
+/// error"): at N = 65536, 1e-4 and 5e-5, `ell` grows with the start up to
+/// about `2 xi` and is flat past it, so with 3 the -50 % shift for the
+/// systematic (`1.5 xi`) stays on that plateau.
+pub const START_XI_MULTIPLE: f64 = 3.0;
+
 /// Most exp2 fits made to find a [`StartRule::MultipleOfXi`] start.
 pub const MAX_START_ITERATIONS: usize = 400;
 
@@ -135,12 +143,12 @@ impl Protocol {
     };
     /// The protocol of `jam run` and `jam sweep` (docs/analysis.md, "The fit
     /// range and its systematic error"): exp2 from the first point `x_s >= 2`
-    /// where it is acceptable with `xi <= x_s`;
+    /// where it is acceptable with `3 xi <= x_s` ([`START_XI_MULTIPLE`]);
     /// a non-quadratic chi^2 alone does not reject exp2; the start moved by
     /// ±50 % for the systematic error; exp1 always fitted beside it.
     pub const PAPER: Protocol = Protocol {
         start: StartRule::MultipleOfXi {
-            factor: 1.0,
+            factor: START_XI_MULTIPLE,
             floor: DEFAULT_X_MIN,
         },
         accept_non_quadratic: true,
@@ -175,11 +183,11 @@ pub fn shifted_fit_counts<P>(r: &FitReport<P>) -> bool {
 ///
 /// ```
 /// use jam_fit::{exp2_model, fit_protocol_with, start_systematic, Exp2Params, Protocol};
-/// let truth = Exp2Params { a: 1.0, xi: 3.0, b: 0.3, ell: 15.0 };
+/// let truth = Exp2Params { a: 1.0, xi: 2.9, b: 0.3, ell: 15.0 };
 /// let x: Vec<f64> = (1..300).map(|k| k as f64 * 0.5).collect();
 /// let y: Vec<f64> = x.iter().map(|&x| exp2_model(x, &truth, 150.0)).collect();
 /// let out = fit_protocol_with(&x, &y, None, 150.0, &Protocol::PAPER)?;
-/// assert!((out.start.start - 3.0).abs() < 1e-9); // xi = 3 is above the floor 2
+/// assert_eq!(out.start.start, 9.0); // the first point past 3 xi = 8.7
 /// // exact data: every start gives the truth
 /// let sys = start_systematic(&out.exp2, &out.exp2_shifted, |p| p.ell).unwrap();
 /// assert!(sys < 1e-6);

@@ -135,7 +135,7 @@ fn long_ell_with_interior_minimum_uses_exp1_below_minimum() {
 /// point at or above `xi`, and the reported fit is the plain exp2 fit on that
 /// range (a second, direct fit).
 #[test]
-fn xi_start_converges_to_the_first_point_past_xi() {
+fn xi_start_converges_to_the_first_point_past_three_xi() {
     let l = 150.0;
     for xi in [1.5, 3.1, 5.3, 8.7] {
         let truth = Exp2Params {
@@ -148,10 +148,10 @@ fn xi_start_converges_to_the_first_point_past_xi() {
         let y: Vec<f64> = x.iter().map(|&x| exp2_model(x, &truth, l)).collect();
         let out = fit_protocol_with(&x, &y, None, l, &Protocol::PAPER).unwrap();
         assert_eq!(out.choice, ModelChoice::Exp2, "xi = {xi}");
-        let expected = xi.max(DEFAULT_X_MIN);
+        let expected = (START_XI_MULTIPLE * xi).max(DEFAULT_X_MIN);
         assert!(out.start.converged);
-        // one fit at the floor, and at least a second one when xi lies above it
-        assert!(out.start.iterations > usize::from(xi > 2.0));
+        // one fit at the floor, and at least a second one when 3 xi lies above it
+        assert!(out.start.iterations > usize::from(expected > 2.0));
         // the start is a fixed point: the points from it are those from xi
         assert_eq!(
             x.partition_point(|&v| v < out.start.start),
@@ -335,7 +335,7 @@ fn ill_determined_shifted_fits_do_not_count() {
 /// The start rule on a measured g(x) (N = 65536 at 1e-4, docs/data): exp2
 /// from x = 2 is degenerate there, so the scan must move on, and the start it
 /// returns is the first point where a direct exp2 fit is acceptable with
-/// `xi <= start`, every earlier point failing that by direct fits.
+/// `3 xi <= start`, every earlier point failing that by direct fits.
 #[test]
 fn start_rule_on_a_measured_g_is_the_first_acceptable_point() {
     let path = concat!(
@@ -356,7 +356,7 @@ fn start_rule_on_a_measured_g_is_the_first_acceptable_point() {
     let ok = |r: &FitReport<Exp2Params>| shifted_fit_counts(r);
     let s = out.start.start;
     assert!(x.contains(&s), "the start is a data point");
-    assert!(ok(&out.exp2) && out.exp2.params.xi <= s);
+    assert!(ok(&out.exp2) && START_XI_MULTIPLE * out.exp2.params.xi <= s);
     let from_two = fit_exp2(&x, &y, None, l, None).unwrap();
     assert!(
         !ok(&from_two),
@@ -364,6 +364,9 @@ fn start_rule_on_a_measured_g_is_the_first_acceptable_point() {
     );
     for &x0 in x.iter().filter(|&&v| v >= DEFAULT_X_MIN && v < s) {
         let f = fit_exp2(&x, &y, None, l, Some((x0, 0.5 * l))).unwrap();
-        assert!(!(ok(&f) && f.params.xi <= x0), "x = {x0} already qualifies");
+        assert!(
+            !(ok(&f) && START_XI_MULTIPLE * f.params.xi <= x0),
+            "x = {x0} already qualifies"
+        );
     }
 }

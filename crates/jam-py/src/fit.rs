@@ -45,7 +45,7 @@ pub fn fit_value(x: &[f64], g: &[f64], length: f64, sigma: Option<&[f64]>) -> Py
 /// Fit a correlation function g(x) with the protocol of `jam run`
 /// (docs/analysis.md, "The fit range and its systematic error"): exp2,
 ///     g(x) = f(x) + f(L - x),  f(x) = a exp(-x/xi) - b exp(-x/ell),
-/// from the first point x_s >= 2 where it is acceptable with xi <= x_s, to
+/// from the first point x_s >= 2 where it is acceptable with 3 xi <= x_s, to
 /// L/2; when exp2 is ill-determined, exp1,
 ///     g(x) = a [exp(-x/xi) + exp(-(L - x)/xi)] - b_bar,
 /// from x = 2 to 0.8 x_min (x_min the interior minimum of g) or L/4.

@@ -1,0 +1,50 @@
+#!/usr/bin/env python3
+"""How the exp2 results of a run depend on the start rule's multiple of xi
+(docs/analysis.md, "The fit range and its systematic error").
+
+    python3 docs/start_rule.py REFIT RUN_DIR... > docs/data/start-rule-65536.csv
+
+REFIT is the refit_run example (`cargo build --release --example refit_run`,
+target/release/examples/refit_run). For every run directory (with its
+checkpoint.json; a run still going is refitted from its filled blocks,
+`--full-blocks`) and every factor c in C below, it refits g(x) with the
+start rule `c xi <= x_s` (jackknife errors, the ±50 % start systematic)
+and writes one CSV row.
+"""
+
+import csv
+import json
+import os
+import subprocess
+import sys
+
+C = [1, 1.5, 2, 2.5, 3, 3.5, 4]
+FIELDS = ["xi", "xi_error", "xi_systematic", "ell", "ell_error", "ell_systematic",
+          "B_over_A", "B_over_A_error", "B_over_A_systematic", "xi_exp1", "xi_exp1_error"]
+
+
+def main(argv):
+    if len(argv) < 3:
+        raise SystemExit(__doc__)
+    refit, dirs = argv[1], argv[2:]
+    out = csv.writer(sys.stdout, lineterminator="\n")
+    out.writerow(["run", "rate", "sampled_strain", "blocks", "factor", "model", "start"] + FIELDS)
+    for d in dirs:
+        cfg = json.load(open(os.path.join(d, "run.json")))["config"]
+        ck = json.load(open(os.path.join(d, "checkpoint.json")))
+        frames = [b["frames"] for b in ck["line_blocks"]]
+        full = [f for f in frames if f == max(frames)]
+        # sampled strain of the blocks used: frames times the frame interval
+        sampled = sum(full) * float(cfg["corr_every"])
+        for c in C:
+            r = subprocess.run([refit, d, "--full-blocks", "--xi-multiple", str(c)],
+                               capture_output=True, text=True, check=True)
+            fit = json.loads(r.stdout)
+            row = [os.path.basename(d.rstrip("/")), cfg["rate"], f"{sampled:.3g}", len(full), c,
+                   fit.get("model"), f"{fit['range'][0]:.4g}" if fit.get("range") else ""]
+            row += ["" if fit.get(k) is None else f"{fit[k]:.5g}" for k in FIELDS]
+            out.writerow(row)
+
+
+if __name__ == "__main__":
+    main(sys.argv)
