@@ -30,15 +30,17 @@ pub struct LeesEdwardsBox {
     pub strain: f64,
 }
 
-/// Wrap one coordinate into `[0, l)`, never `l` itself.
+/// Wrap one coordinate into `[0, l)`, never `l` itself and never `-0.0`.
 ///
 /// `%` on `f64` is the exact IEEE remainder with the sign of `x`; adding `l`
 /// to a tiny negative remainder can round up to `l`, which then maps to 0 (the
-/// two are the same point of the circle to within that rounding).
+/// two are the same point of the circle to within that rounding). A zero
+/// remainder takes the same path, so that `-0.0` (from `x = -0.0` or
+/// `x = -l`) comes out as `+0.0` and a written frame never holds `-0`.
 #[inline]
 pub fn wrap_coordinate(x: f64, l: f64) -> f64 {
     let mut r = x % l;
-    if r < 0.0 {
+    if r <= 0.0 {
         r += l;
     }
     if r >= l { 0.0 } else { r }
@@ -148,15 +150,15 @@ pub fn affine_flow_x(factor: f64, y: f64, half_l: f64) -> f64 {
     factor * (y - half_l)
 }
 
-/// `delta = L (gamma - floor(gamma))`, in `[0, L)` (a result that rounds to `L`
-/// is mapped to 0).
+/// `delta = L (gamma - floor(gamma))`, in `[0, L)` for `L > 0` (a result
+/// that rounds to `L` is mapped to 0).
+///
+/// `gamma - floor(gamma)` is never negative (exact for `gamma >= 0` by
+/// Sterbenz's lemma; for `gamma < 0` the rounded value of a positive
+/// difference), but it can round up to 1 for a tiny negative `gamma`.
 #[inline]
 pub fn offset_for_strain(length: f64, strain: f64) -> f64 {
     let frac = strain - strain.floor();
     let delta = length * frac;
-    if delta >= length || delta < 0.0 {
-        0.0
-    } else {
-        delta
-    }
+    if delta >= length { 0.0 } else { delta }
 }

@@ -25,6 +25,15 @@ fn wrap_never_returns_l() {
     // A value just below L stays itself (no spurious wrap).
     let just_below = l - l * f64::EPSILON;
     assert_eq!(wrap_coordinate(just_below, l), just_below);
+    // Zero remainders with a negative sign come out as +0.0, not -0.0 (a
+    // frame would hold "-0"): compare the bits, -0.0 == 0.0 as numbers.
+    for x in [-0.0, -l, 0.0, l] {
+        assert_eq!(
+            wrap_coordinate(x, l).to_bits(),
+            0.0f64.to_bits(),
+            "wrap({x})"
+        );
+    }
 }
 
 /// `wrap` returns a point already inside unchanged; that shortcut must give
