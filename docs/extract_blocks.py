@@ -4,10 +4,11 @@ docs/integrator_bias.py and refits need, into DEST (for docs/data/):
 
     python3 docs/extract_blocks.py RUN_DIR DEST
 
-run.json, summary.json, corr.csv, windows.csv, and blocks.json: per
-jackknife block of the checkpoint, the window sums (sum_rot, sum_div,
-windows) and the line sums s_yy, pairs (for x_min of g_y), without the
-configuration (the checkpoint itself is megabytes).
+run.json, summary.json, corr.csv, windows.csv, and blocks.json: the
+jackknife blocks of the checkpoint (`line_blocks`, `window_blocks`: the
+sums of jam-corr's accumulators, which jam.jackknife_tables turns into the
+pooled and leave-one-block-out tables), without the configuration (the
+checkpoint itself is megabytes).
 """
 import json
 import os
@@ -31,16 +32,8 @@ def rounded(v):
     return v
 
 
-def half(b):
-    """The line sums for separations x = k h <= L/2 only (k <= n/2)."""
-    n = b["grid"][0]
-    return {"frames": b["frames"], "grid": b["grid"],
-            "s_yy": b["s_yy"][: n // 2 + 1], "pairs": b["pairs"][: n // 2 + 1]}
-
-
-blocks = {
-    "windows": [{k: b[k] for k in ["frames", "sum_rot", "sum_div", "windows", "params"]}
-                for b in ck["window_blocks"]],
-    "line": [half(b) for b in ck["line_blocks"]],
-}
+# The jackknife blocks of the checkpoint as they are (jam-corr's
+# accumulators, read back by jam.jackknife_tables), without the
+# configuration.
+blocks = {"line_blocks": ck["line_blocks"], "window_blocks": ck["window_blocks"]}
 json.dump(rounded(blocks), open(os.path.join(dest, "blocks.json"), "w"), separators=(",", ":"))

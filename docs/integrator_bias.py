@@ -11,12 +11,12 @@ the cost in force evaluations per strain relative to the reference, xi with
 its jackknife error, its difference from the reference in units of the
 combined error, x_min of g_y, r_max of C_rot and C_div, C_rot/C_div at large
 r and p/gammadot (the measures of docs/reproduction.py), the last four with
-jackknife errors over the block sums of blocks.json (jam.jackknife_error).
+jackknife errors over the leave-one-block-out tables of blocks.json
+(jam.jackknife_tables, jam.jackknife_error).
 Needs the jam package (docs/python.md).
 """
 
 import csv
-import json
 import math
 import os
 import sys
@@ -28,57 +28,36 @@ from sweep_runs import config, jam_package  # noqa: E402
 EVALS = {"euler": 1, "heun": 2}
 
 
-# blocks.json (docs/extract_blocks.py) keeps, per jackknife block, only the
-# sums these measures need: the window sums sum_rot, sum_div, windows, and
-# the line sums s_yy, pairs up to L/2. jam-corr's accumulators, whose
-# leave_one_out and result() a run's own jackknife uses, need every sum of
-# the checkpoint (s_xx, s_xy, the counts, sum |dv|^2), which is not
-# committed: so the all-but-one-block sums and the ratios g_y = C_yy/C_yy(0),
-# C_rot ~ sum_rot/windows, C_div ~ sum_div/windows (the normalisation
-# <|dv|^2>/2 cancels in every measure) are formed here; the measures are
-# reproduction.py's and the jackknife error is jam's (jam.jackknife_error).
+def rows(table, keep):
+    """The columns of a corr/windows dict of jam.jackknife_tables as rows
+    (dicts), those where `keep` holds (pairs or windows > 0), as
+    reproduction.py's measures take them."""
+    cols = {k: v for k, v in table.items() if hasattr(v, "__len__")}
+    n = len(next(iter(cols.values())))
+    return [{k: float(v[i]) for k, v in cols.items()} for i in range(n) if keep(cols, i)]
 
 
-def window_measures(t, length):
-    """r_max of C_rot and C_div and C_rot/C_div at large r from window sums."""
-    dr = t["params"]["dr"]
-    w = [{"r": (k + 0.5) * dr, "c_rot": t["sum_rot"][k] / t["windows"][k],
-          "c_div": t["sum_div"][k] / t["windows"][k]}
-         for k in range(len(t["sum_rot"])) if t["windows"][k] > 0]
-    for row in w:
-        row["c_rot_over_c_div"] = row["c_rot"] / row["c_div"]
-    return [first_peak(w, "c_rot", smooth=1), first_peak(w, "c_div"), far_ratio(w, length)]
-
-
-def line_measures(t, length):
-    """x_min of g_y from line sums on the grid of t["grid"][0] boxes per side."""
-    h = length / t["grid"][0]
-    c0 = t["s_yy"][0] / t["pairs"][0]
-    g = [{"x": k * h, "g_y": t["s_yy"][k] / t["pairs"][k] / c0}
-         for k in range(len(t["s_yy"])) if t["pairs"][k] > 0]
-    return [x_min_gy(g, length)]
-
-
-def jackknife(blocks, measures):
-    """Jackknife errors of `measures(sums)` over the leave-one-block-out
-    sums of `blocks` (dicts whose list entries are summed)."""
-    keys = [k for k in blocks[0] if isinstance(blocks[0][k], list) and k != "grid"]
-    total = {k: [sum(b[k][i] for b in blocks) for i in range(len(blocks[0][k]))] for k in keys}
-    est = [measures({**b, **{k: [t - v for t, v in zip(total[k], b[k])] for k in keys}})
-           for b in blocks]
-    jam = jam_package()
-    return [jam.jackknife_error([e[j] for e in est]) for j in range(len(est[0]))]
+def measures(t, length):
+    """(x_min g_y, r_max rot, r_max div, C_rot/C_div far) of one table."""
+    g = rows(t["corr"], lambda c, i: c["pairs"][i] > 0)
+    w = rows(t["windows"], lambda c, i: c["windows"][i] > 0)
+    return [x_min_gy(g, length), first_peak(w, "c_rot", smooth=1), first_peak(w, "c_div"),
+            far_ratio(w, length)]
 
 
 def block_errors(d):
-    """Jackknife errors of (x_min g_y, r_max rot, r_max div, C_rot/C_div far)."""
+    """Jackknife errors of (x_min g_y, r_max rot, r_max div, C_rot/C_div far)
+    over the leave-one-block-out tables of blocks.json (jam.jackknife_tables:
+    jam-corr's accumulators; jam.jackknife_error)."""
     path = os.path.join(d, "blocks.json")
     if not os.path.exists(path):
         return [None] * 4
-    b = json.load(open(path))
-    length = b["windows"][0]["params"]["length"]
-    return (jackknife(b["line"], lambda t: line_measures(t, length))
-            + jackknife(b["windows"], lambda t: window_measures(t, length)))
+    jam = jam_package()
+    t = jam.jackknife_tables(path)
+    c = t["pooled"]["corr"]
+    length = c["n"] * c["h"]
+    est = [measures(loo, length) for loo in t["leave_one_out"]]
+    return [jam.jackknife_error([e[j] for e in est]) for j in range(4)]
 
 
 def main(argv):

@@ -218,6 +218,24 @@ def jackknife_error(estimates: ArrayLike) -> float:
     """Jackknife standard error from leave-one-block-out estimates,
     sqrt((n-1)/n sum (theta_i - mean)^2), as jam run's fit errors."""
 
+class JackknifeTable(TypedDict):
+    """One table of jam.jackknife_tables."""
+
+    corr: Optional[LineCorrelations]
+    windows: Optional[WindowCorrelations]
+
+class JackknifeTables(TypedDict):
+    """What jam.jackknife_tables returns."""
+
+    blocks: int
+    pooled: JackknifeTable
+    leave_one_out: list[JackknifeTable]
+
+def jackknife_tables(path: PathLike) -> JackknifeTables:
+    """The pooled and leave-one-block-out corr/windows tables of a run's
+    jackknife blocks (checkpoint.json, or blocks.json with its line_blocks
+    and window_blocks)."""
+
 def load_run(dir: PathLike, *, as_pandas: bool = False) -> dict[str, Any]:
     """A run directory: run, summary, fit (dicts from JSON) and timeseries,
     corr, windows, observables (dicts of numpy arrays, or pandas DataFrames)."""

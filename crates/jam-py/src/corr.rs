@@ -144,7 +144,10 @@ fn frames_of(py: Python<'_>, arg: &Bound<'_, PyAny>) -> PyResult<Vec<XyzFrame>> 
     ))
 }
 
-fn line_dict<'py>(py: Python<'py>, r: &LineCorrelations) -> PyResult<Bound<'py, PyDict>> {
+pub(crate) fn line_dict<'py>(
+    py: Python<'py>,
+    r: &LineCorrelations,
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let a = |v: &[f64]| PyArray1::from_slice(py, v);
     d.set_item("x", a(&r.x))?;
@@ -165,7 +168,10 @@ fn line_dict<'py>(py: Python<'py>, r: &LineCorrelations) -> PyResult<Bound<'py, 
     Ok(d)
 }
 
-fn windows_dict<'py>(py: Python<'py>, r: &WindowCorrelations) -> PyResult<Bound<'py, PyDict>> {
+pub(crate) fn windows_dict<'py>(
+    py: Python<'py>,
+    r: &WindowCorrelations,
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let a = |v: &[f64]| PyArray1::from_slice(py, v);
     d.set_item("r", a(&r.r))?;

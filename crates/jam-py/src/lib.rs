@@ -29,6 +29,7 @@
 // `unsafe` is written by hand in this crate.
 #![allow(unsafe_code)]
 
+pub mod blocks;
 pub mod convert;
 pub mod corr;
 pub mod fit;
@@ -46,6 +47,8 @@ pub mod run;
 pub mod module {
     use pyo3::prelude::*;
 
+    #[pymodule_export]
+    use crate::blocks::jackknife_tables;
     #[pymodule_export]
     use crate::corr::correlations;
     #[pymodule_export]

@@ -1,0 +1,56 @@
+"""jam.jackknife_tables against sums taken in numpy from checkpoint.json's
+own blocks (an independent reference for the leave-one-out arithmetic),
+and against the run's corr.csv for the pooled table."""
+
+import json
+
+import numpy as np
+import pytest
+
+import jam
+
+
+def test_leave_one_out_tables_are_the_sums_without_one_block(tiny_run):
+    out, _, _ = tiny_run
+    ck = json.loads((out / "checkpoint.json").read_text())
+    t = jam.jackknife_tables(out / "checkpoint.json")
+    lines, wins = ck["line_blocks"], ck["window_blocks"]
+    assert t["blocks"] == len(lines) == len(wins) >= 2
+    assert len(t["leave_one_out"]) == t["blocks"]
+    # The pooled table is the run's corr.csv (written from the run's own
+    # pooled accumulator, not from its blocks).
+    corr = jam.load_run(out)["corr"]
+    np.testing.assert_allclose(t["pooled"]["corr"]["g"], corr["g"], rtol=1e-12, equal_nan=True)
+    assert t["pooled"]["corr"]["pairs"].tolist() == corr["pairs"].tolist()
+    s_yy = np.array([b["s_yy"] for b in lines])
+    pairs = np.array([b["pairs"] for b in lines], dtype=float)
+    for k, loo in enumerate(t["leave_one_out"]):
+        keep = np.arange(len(lines)) != k
+        m = pairs[keep].sum(0)
+        # no pair at a distance: NaN (the FFT sums there are round-off, not 0)
+        c_yy = np.where(m > 0, s_yy[keep].sum(0) / np.where(m > 0, m, 1.0), np.nan)
+        g_y = c_yy / c_yy[0]
+        np.testing.assert_allclose(loo["corr"]["g_y"], g_y, rtol=1e-10, equal_nan=True)
+        assert loo["corr"]["frames"] == sum(b["frames"] for i, b in enumerate(lines) if i != k)
+        w = loo["windows"]
+        assert w["frames"] == sum(b["frames"] for i, b in enumerate(wins) if i != k)
+        assert w["windows"].tolist() == np.sum(
+            [b["windows"] for i, b in enumerate(wins) if i != k], axis=0).tolist()
+    # A jackknife error of the pooled g at one distance from those tables.
+    e = jam.jackknife_error([loo["corr"]["g"][3] for loo in t["leave_one_out"]])
+    assert e > 0
+
+
+def test_bad_block_files_are_refused(tmp_path):
+    p = tmp_path / "b.json"
+    p.write_text("{}")
+    with pytest.raises(ValueError, match="no line_blocks or window_blocks"):
+        jam.jackknife_tables(p)
+    p.write_text("not json")
+    with pytest.raises(ValueError, match="not JSON"):
+        jam.jackknife_tables(p)
+    p.write_text('{"line_blocks": [{"frames": "x"}]}')
+    with pytest.raises(ValueError, match="line_blocks"):
+        jam.jackknife_tables(p)
+    with pytest.raises(OSError):
+        jam.jackknife_tables(tmp_path / "missing.json")
