@@ -418,3 +418,137 @@ fn polydisperse_contact_list_equals_brute_force() {
         assert!((*a - *b).length() < 1e-12);
     }
 }
+
+/// Particle 0 displaced by `a` in y from its build position, at the build
+/// strain: the list measures `|D| = a` (a scan) and covers it.
+fn displaced_in_y(strain0: f64, a: f64) -> (VerletList<Harmonic>, Particles) {
+    let mut p = sparse();
+    let mut list = built(&mut p, strain0);
+    let mut q = p.clone();
+    q.pos[0].y += a;
+    let bx = LeesEdwardsBox::new(L, strain0);
+    list.prepare(&mut q, &bx, hint_at(strain0)).unwrap();
+    assert_eq!((list.rebuilds(), list.displacement_scans()), (1, 1));
+    (list, q)
+}
+
+/// `q` carried by the host flow through a strain change `dg`: every disk
+/// moves by `dg (y - L/2)` in x at its own height, nothing else (a caller
+/// bound of 0 on the motion relative to the flow).
+fn carried(q: &Particles, dg: f64) -> Particles {
+    let mut r = q.clone();
+    for p in &mut r.pos {
+        p.x += dg * (p.y - 0.5 * L);
+    }
+    r
+}
+
+#[test]
+fn the_bound_grows_with_the_strain_since_the_last_measurement() {
+    // A disk displaced by (0, a) from its build position and then carried
+    // by the flow through dg has D = (dg a, a) by construction, |D| = a
+    // sqrt(1 + dg^2): the caller's bound of 0 on its motion does not mean
+    // D stayed put. The list's bound |D| (1 + dg) covers that; one that
+    // shrank with dg, |D| / (1 + dg) or |D| (1 - dg), would skip the scan
+    // and keep a list that no longer covers. dg = 0.05: the reference
+    // criterion is 2 |D| (1.05) + 0.05 d_max, 0.3035 > skin for a = 0.112.
+    let (strain0, dg, a): (f64, f64, f64) = (0.3, 0.05, 0.112);
+    let true_d = a * (1.0 + dg * dg).sqrt();
+    assert!(!reference_covers(true_d, dg));
+    assert!(reference_covers(a / (1.0 + dg), dg) && reference_covers(a * (1.0 - dg), dg));
+    let (mut list, q) = displaced_in_y(strain0, a);
+    let mut r = carried(&q, dg);
+    let bx = LeesEdwardsBox::new(L, strain0 + dg);
+    let hint = StepHint {
+        moved_since_prepare: Some(0.0),
+        ..hint_at(strain0 + dg)
+    };
+    list.prepare(&mut r, &bx, hint).unwrap();
+    assert_eq!(
+        list.displacement_scans(),
+        2,
+        "the bound must not be trusted"
+    );
+    assert_eq!(list.rebuilds(), 2, "the true |D| is outside the criterion");
+    assert_eq!(
+        evaluate(&mut list, &r, &r.pos.clone(), strain0 + dg),
+        Ok(())
+    );
+}
+
+#[test]
+fn a_bound_that_proves_coverage_after_a_strain_change_skips_the_scan() {
+    // a = 0.1, dg = 0.05: the bound a (1 + dg) = 0.105 gives
+    // 2 (0.105)(1.05) + 0.07 = 0.2905 <= skin, so no scan and no rebuild (the
+    // true |D| = 0.1001 is inside too). A bound grown by the strain itself
+    // rather than by its change, a (1 + |gamma + gamma'|) = 0.165, would
+    // scan: the bound is what saves the scan on most steps.
+    let (strain0, dg, a) = (0.3, 0.05, 0.1);
+    assert!(reference_covers(a * (1.0 + dg), dg));
+    assert!(!reference_covers(a * (1.0 + (2.0 * strain0 + dg)), dg));
+    let (mut list, q) = displaced_in_y(strain0, a);
+    let mut r = carried(&q, dg);
+    let bx = LeesEdwardsBox::new(L, strain0 + dg);
+    let hint = StepHint {
+        moved_since_prepare: Some(0.0),
+        ..hint_at(strain0 + dg)
+    };
+    list.prepare(&mut r, &bx, hint).unwrap();
+    assert_eq!((list.displacement_scans(), list.rebuilds()), (1, 1));
+    assert_eq!(
+        evaluate(&mut list, &r, &r.pos.clone(), strain0 + dg),
+        Ok(())
+    );
+}
+
+#[test]
+fn a_caller_bound_within_the_rounding_margin_of_the_edge_is_not_trusted() {
+    // Right after a build (|D| = 0) a caller bound e is trusted when
+    // 2 (e + margin) <= skin at g = 0, the margin (1e-9 plus a few ulps of
+    // L) covering the rounding of the exact scan. e half a margin below the
+    // edge must scan; a bound without its margin would not.
+    for (e, scan) in [(0.5 * SKIN - 0.5e-9, true), (0.5 * SKIN - 2e-9, false)] {
+        let mut p = sparse();
+        let mut list = built(&mut p, 0.0);
+        let bx = LeesEdwardsBox::new(L, 0.0);
+        let hint = StepHint {
+            moved_since_prepare: Some(e),
+            ..hint_at(0.0)
+        };
+        list.prepare(&mut p, &bx, hint).unwrap();
+        assert_eq!(
+            list.displacement_scans(),
+            u64::from(scan),
+            "e = skin/2 - {}",
+            0.5 * SKIN - e
+        );
+        assert_eq!(list.rebuilds(), 1);
+    }
+}
+
+#[test]
+fn a_list_is_rebuilt_for_other_particles_or_another_box() {
+    // The same list given one more disk, then a larger box: each must be a
+    // rebuild (an evaluation of the old list would index the wrong disks or
+    // image the wrong box), and the forces must be the brute-force ones.
+    let mut p = sparse();
+    let mut list = built(&mut p, 0.0);
+    p.pos.push(DVec2::new(1.9, 1.3)); // overlaps disk 0
+    p.diameter.push(1.0);
+    p.species.push(Species::Small);
+    p.id.push(4);
+    let bx = LeesEdwardsBox::new(L, 0.0);
+    list.prepare(&mut p, &bx, hint_at(0.0)).unwrap();
+    assert_eq!(list.rebuilds(), 2, "one more disk");
+    let mut f = vec![DVec2::ZERO; p.len()];
+    list.compute(&p, &p.pos.clone(), &bx, Request::FORCES, &mut f)
+        .unwrap();
+    let (fb, contacts) = brute_forces(&p, 0.0);
+    assert_eq!(contacts, 1);
+    for (a, b) in f.iter().zip(&fb) {
+        assert!((*a - *b).length() < 1e-12, "{a} vs {b}");
+    }
+    let big = LeesEdwardsBox::new(1.2 * L, 0.0);
+    list.prepare(&mut p, &big, hint_at(0.0)).unwrap();
+    assert_eq!(list.rebuilds(), 3, "another box");
+}
