@@ -552,3 +552,23 @@ fn a_list_is_rebuilt_for_other_particles_or_another_box() {
     list.prepare(&mut p, &big, hint_at(0.0)).unwrap();
     assert_eq!(list.rebuilds(), 3, "another box");
 }
+
+#[test]
+fn the_callers_bound_looks_ahead_to_the_displacement_of_the_step() {
+    // As `prepare_looks_ahead_to_the_strain_and_displacement_of_the_step`,
+    // but with a caller bound (0: nothing moved), so that the bound, not
+    // the scan, decides: the step's displacement ahead is added to it.
+    let a_edge = SKIN / 2.0;
+    for (ahead, rebuild) in [(a_edge * (1.0 - EPS), false), (a_edge * (1.0 + EPS), true)] {
+        let mut p = sparse();
+        let mut list = built(&mut p, 0.3);
+        let bx = LeesEdwardsBox::new(L, 0.3);
+        let hint = StepHint {
+            displacement_ahead: ahead,
+            moved_since_prepare: Some(0.0),
+            ..hint_at(0.3)
+        };
+        list.prepare(&mut p, &bx, hint).unwrap();
+        assert_eq!(list.rebuilds() == 2, rebuild, "displacement ahead {ahead}");
+    }
+}
