@@ -27,17 +27,16 @@ use std::path::{Path, PathBuf};
 
 use jam_core::{Harmonic, PairLaw};
 use jam_corr::{LineAccumulator, WindowAccumulator};
-use jam_observables::{Measurement, block_average, transport_coefficient};
+use jam_observables::{Measurement, block_average};
 use serde::{Deserialize, Serialize};
 
 use crate::RunError;
 use crate::checkpoint::Checkpoint;
-use crate::files::{DirLock, write_atomic, write_json};
-use crate::fitting::{self, FitSummary};
-use crate::plots;
+use crate::files::{DirLock, write_json};
+use crate::fitting::FitSummary;
 use crate::sampling::SampleRow;
 use crate::schedule::Schedule;
-use crate::summary::Transport;
+use crate::summary::{Transport, correlations, plot_correlations, write_correlations_and_fit};
 
 /// What every replica of one state point shares: the physics and the
 /// correlation measurement. A merge refuses replicas that differ in any of
@@ -262,22 +261,9 @@ impl MergedMeasured {
 
     /// `mean / rate` with `error / |rate|`, the rate exact.
     fn over_rate(&self, rate: f64) -> Transport {
-        let failed = |e: String| Transport {
-            error_message: Some(e),
-            ..Transport::default()
-        };
         match (self.mean, self.error) {
-            (Some(value), Some(error)) => {
-                match transport_coefficient(Measurement { value, error }, rate) {
-                    Ok(m) => Transport {
-                        mean: Some(m.value),
-                        error: Some(m.error),
-                        error_message: None,
-                    },
-                    Err(e) => failed(e.to_string()),
-                }
-            }
-            _ => failed(
+            (Some(value), Some(error)) => Transport::over_rate(Measurement { value, error }, rate),
+            _ => Transport::failed(
                 self.error_message
                     .clone()
                     .unwrap_or_else(|| "no mean".into()),
@@ -516,8 +502,9 @@ fn pooled<T: Default>(
 /// those into one over all replicas, in replica order (seed, starting file,
 /// path: not the order of `dirs`), so the result is the same for any order
 /// of `dirs` and any thread count. `g(x)` is fitted with the run's protocol
-/// ([`fitting::fit_with_jackknife`]) with the replicas as jackknife blocks,
-/// so its errors come from the spread between replicas; the statics are
+/// ([`fitting::fit_with_jackknife`](crate::fitting::fit_with_jackknife))
+/// with the replicas as jackknife blocks, so its errors come from the
+/// spread between replicas; the statics are
 /// [`MergedMeasured`]. Writes `corr.csv`, `windows.csv`, `fit.json`,
 /// `summary.json` (the returned [`MergedSummary`]) and `g.svg`, `gxgy.svg`,
 /// `windows.svg` in `out`, which is created and locked for the merge.
@@ -568,34 +555,20 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergedSummary, RunError> {
     }
     let state = replicas[0].state.clone();
     let length = state.length;
-    let corr = line
-        .result()
-        .and_then(|l| windows.result().map(|w| (l, w)))
-        .map_err(|e| e.to_string());
-    let fit = match &corr {
-        Ok((l, w)) => {
-            write_atomic(&out.join("corr.csv"), |f| l.to_csv(f))?;
-            write_atomic(&out.join("windows.csv"), |f| w.to_csv(f))?;
-            let mut fit = fitting::fit_with_jackknife(l, &lines, length);
-            if fit.summary.model.is_some() {
-                fit.summary.error_source = Some(REPLICA_ERROR_SOURCE.into());
-            }
-            fit.json["jackknife"] =
-                serde_json::to_value(&fit.summary).unwrap_or(serde_json::Value::Null);
-            write_json(&out.join("fit.json"), &fit.json)?;
-            fit.summary
+    let corr = correlations(&line, &windows);
+    if corr.is_err() {
+        // No tables of an earlier merge into `out` may stand beside this summary.
+        for stale in ["corr.csv", "windows.csv", "fit.json"] {
+            let _ = fs::remove_file(out.join(stale));
         }
-        Err(e) => {
-            // No tables of an earlier merge into `out` may stand beside this summary.
-            for stale in ["corr.csv", "windows.csv", "fit.json"] {
-                let _ = fs::remove_file(out.join(stale));
-            }
-            FitSummary {
-                error_message: Some(format!("no correlations: {e}")),
-                ..FitSummary::default()
-            }
+    }
+    let fit = write_correlations_and_fit(out, &corr, &lines, length, |fit| {
+        if fit.summary.model.is_some() {
+            fit.summary.error_source = Some(REPLICA_ERROR_SOURCE.into());
         }
-    };
+        fit.json["jackknife"] =
+            serde_json::to_value(&fit.summary).unwrap_or(serde_json::Value::Null);
+    })?;
 
     let column = |f: fn(&SampleRow) -> f64| -> Vec<Vec<f64>> {
         replicas
@@ -645,10 +618,6 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergedSummary, RunError> {
     };
     let value = serde_json::to_value(&summary).map_err(|e| e.to_string())?;
     write_json(&out.join("summary.json"), &value)?;
-    if let Ok((l, w)) = &corr {
-        let (x, _) = fitting::fit_points(l);
-        let curve = fitting::curve(&summary.fit, &x, length);
-        plots::corr_plots(out, l, w, curve, length)?;
-    }
+    plot_correlations(out, &corr, &summary.fit, length)?;
     Ok(summary)
 }

@@ -5,13 +5,13 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use jam_corr::{LineAccumulator, WindowAccumulator};
-use jam_observables::{block_average, transport_coefficient};
+use jam_corr::{LineAccumulator, LineCorrelations, WindowAccumulator, WindowCorrelations};
+use jam_observables::{Measurement, block_average, transport_coefficient};
 use serde::{Deserialize, Serialize};
 
 use crate::config::RunConfig;
 use crate::files::{write_atomic, write_json};
-use crate::fitting::{self, FitSummary};
+use crate::fitting::{self, FitSummary, RunFit};
 use crate::plots;
 use crate::sampling::{Accumulated, SampleRow};
 
@@ -76,22 +76,86 @@ pub struct Transport {
 impl Transport {
     /// `<series>/rate` with the blocking error of the mean.
     pub fn of(series: &[f64], rate: f64) -> Self {
-        let failed = |e: String| Self {
-            error_message: Some(e),
-            ..Self::default()
-        };
         match block_average(series) {
-            Ok(b) => match transport_coefficient(b.measurement(), rate) {
-                Ok(m) => Self {
-                    mean: Some(m.value),
-                    error: Some(m.error),
-                    error_message: None,
-                },
-                Err(e) => failed(e.to_string()),
-            },
-            Err(e) => failed(e.to_string()),
+            Ok(b) => Self::over_rate(b.measurement(), rate),
+            Err(e) => Self::failed(e.to_string()),
         }
     }
+
+    /// `mean / rate` with `error / |rate|`, the rate exact (a run's
+    /// blocking mean here, the mean over replicas in a merge).
+    pub(crate) fn over_rate(mean: Measurement, rate: f64) -> Self {
+        match transport_coefficient(mean, rate) {
+            Ok(m) => Self {
+                mean: Some(m.value),
+                error: Some(m.error),
+                error_message: None,
+            },
+            Err(e) => Self::failed(e.to_string()),
+        }
+    }
+
+    /// No coefficient, and why.
+    pub(crate) fn failed(why: String) -> Self {
+        Self {
+            error_message: Some(why),
+            ..Self::default()
+        }
+    }
+}
+
+/// The pooled line correlations and windows of a run or a merge, or why
+/// there are none (no frame pooled: every one collided on the grid).
+pub(crate) type Correlations = Result<(LineCorrelations, WindowCorrelations), String>;
+
+/// The tables of the pooled accumulators.
+pub(crate) fn correlations(line: &LineAccumulator, windows: &WindowAccumulator) -> Correlations {
+    line.result()
+        .and_then(|l| windows.result().map(|w| (l, w)))
+        .map_err(|e| e.to_string())
+}
+
+/// Write `corr.csv`, `windows.csv` and `fit.json` into `dir`: the fit of
+/// `g(x)` with a jackknife over `blocks` (a run's blocks of frames, a merge's
+/// replicas), which `adjust` may amend before `fit.json` is written. Without
+/// correlations, no file, and the fit says why.
+pub(crate) fn write_correlations_and_fit(
+    dir: &Path,
+    corr: &Correlations,
+    blocks: &[LineAccumulator],
+    length: f64,
+    adjust: impl FnOnce(&mut RunFit),
+) -> Result<FitSummary, String> {
+    match corr {
+        Ok((line, windows)) => {
+            write_atomic(&dir.join("corr.csv"), |w| line.to_csv(w))?;
+            write_atomic(&dir.join("windows.csv"), |w| windows.to_csv(w))?;
+            let mut fit = fitting::fit_with_jackknife(line, blocks, length);
+            adjust(&mut fit);
+            write_json(&dir.join("fit.json"), &fit.json)?;
+            Ok(fit.summary)
+        }
+        Err(e) => Ok(FitSummary {
+            error_message: Some(format!("no correlations: {e}")),
+            ..FitSummary::default()
+        }),
+    }
+}
+
+/// The correlation plots (`g.svg`, `gxgy.svg`, `windows.svg`) in `dir`,
+/// with the curve of `fit`; none without correlations.
+pub(crate) fn plot_correlations(
+    dir: &Path,
+    corr: &Correlations,
+    fit: &FitSummary,
+    length: f64,
+) -> Result<(), String> {
+    if let Ok((line, windows)) = corr {
+        let (x, _) = fitting::fit_points(line);
+        let curve = fitting::curve(fit, &x, length);
+        plots::corr_plots(dir, line, windows, curve, length)?;
+    }
+    Ok(())
 }
 
 /// A run's `summary.json`.
@@ -157,23 +221,8 @@ pub(crate) fn summarise(
     }
     // Without any correlation frame (every one collided on the grid) the
     // statics are still summarised; the fit says why it is missing.
-    let corr = pooled_line
-        .result()
-        .and_then(|l| pooled_windows.result().map(|w| (l, w)))
-        .map_err(|e| e.to_string());
-    let fit = match &corr {
-        Ok((line, windows)) => {
-            write_atomic(&dir.join("corr.csv"), |w| line.to_csv(w))?;
-            write_atomic(&dir.join("windows.csv"), |w| windows.to_csv(w))?;
-            let fit = fitting::fit_with_jackknife(line, &acc.line_blocks, length);
-            write_json(&dir.join("fit.json"), &fit.json)?;
-            fit.summary
-        }
-        Err(e) => FitSummary {
-            error_message: Some(format!("no correlations: {e}")),
-            ..FitSummary::default()
-        },
-    };
+    let corr = correlations(&pooled_line, &pooled_windows);
+    let fit = write_correlations_and_fit(dir, &corr, &acc.line_blocks, length, |_| {})?;
     let summary = Summary {
         n: config.n,
         length,
@@ -204,10 +253,6 @@ pub(crate) fn summarise(
     let value = serde_json::to_value(&summary).map_err(|e| e.to_string())?;
     write_json(&dir.join("summary.json"), &value)?;
     plots::timeseries_plots(dir, &acc.samples)?;
-    if let Ok((line, windows)) = &corr {
-        let (x, _) = fitting::fit_points(line);
-        let curve = fitting::curve(&summary.fit, &x, length);
-        plots::corr_plots(dir, line, windows, curve, length)?;
-    }
+    plot_correlations(dir, &corr, &summary.fit, length)?;
     Ok(summary)
 }
