@@ -35,11 +35,78 @@ const SMALL: [&str; 11] = [
     "4",
 ];
 
-fn small_run(dir: &Path, extra: &[&str]) -> Output {
+/// `jam run --out DIR` with the small run's options ([`SMALL`]) and `extra`.
+fn small_args<'a>(dir: &'a Path, extra: &[&'a str]) -> Vec<&'a str> {
     let mut args = vec!["run", "--out", dir.to_str().unwrap()];
-    args.extend_from_slice(&SMALL[..11]);
+    args.extend_from_slice(&SMALL);
     args.extend_from_slice(extra);
-    run_ok(&args)
+    args
+}
+
+fn small_run(dir: &Path, extra: &[&str]) -> Output {
+    run_ok(&small_args(dir, extra))
+}
+
+/// The small run in `dir`, stopped by `--stop-after STEP`: it exits 1.
+fn small_run_stopped(dir: &Path, step: &str) -> Output {
+    let out = jam()
+        .args(small_args(dir, &["--stop-after", step]))
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+/// A scratch directory with the small run done uninterrupted in its `a`:
+/// the bits that the interrupted runs beside it must end with.
+fn uninterrupted_small_run() -> (tempfile::TempDir, PathBuf) {
+    let tmp = tempfile::tempdir().unwrap();
+    let a = tmp.path().join("a");
+    small_run(&a, &[]);
+    (tmp, a)
+}
+
+/// `jam run --resume DIR --quiet`, to be run.
+fn resume_command(dir: &Path) -> Command {
+    let mut cmd = jam();
+    cmd.args(["run", "--resume", dir.to_str().unwrap(), "--quiet"]);
+    cmd
+}
+
+/// Resume the run in `dir` to its end.
+fn resume_ok(dir: &Path) -> Output {
+    run_ok(&["run", "--resume", dir.to_str().unwrap(), "--quiet"])
+}
+
+/// Resume the run in `dir` to its end: it ends with the bits of the
+/// uninterrupted run in `uninterrupted` ([`same_results`]).
+fn resume_equals(uninterrupted: &Path, dir: &Path) {
+    resume_ok(dir);
+    same_results(uninterrupted, dir);
+}
+
+/// A failure as `jam` reports one: exit 1 and one line on stderr that
+/// holds each of `needles`.
+fn assert_one_line_failure(code: Option<i32>, err: &str, needles: &[&str]) {
+    assert_eq!(code, Some(1), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    for needle in needles {
+        assert!(err.contains(needle), "no {needle:?} in {err}");
+    }
+}
+
+/// [`assert_one_line_failure`] of a finished `jam`.
+fn one_line_failure(out: &Output, needles: &[&str]) {
+    assert_one_line_failure(
+        out.status.code(),
+        &String::from_utf8_lossy(&out.stderr),
+        needles,
+    );
 }
 
 fn csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
@@ -269,17 +336,12 @@ fn same_results(a: &Path, b: &Path) {
 
 #[test]
 fn resume_after_stop_equals_uninterrupted_bit_for_bit() {
-    let tmp = tempfile::tempdir().unwrap();
-    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
-    small_run(&a, &[]);
+    let (tmp, a) = uninterrupted_small_run();
+    let b = tmp.path().join("b");
     // Stop at the second checkpoint (step 5000), then resume.
-    let mut args = vec!["run", "--out", b.to_str().unwrap(), "--stop-after", "5000"];
-    args.extend_from_slice(&SMALL[..11]);
-    let out = jam().args(&args).output().unwrap();
-    assert!(!out.status.success());
+    let out = small_run_stopped(&b, "5000");
     assert!(String::from_utf8_lossy(&out.stderr).contains("--resume"));
-    run_ok(&["run", "--resume", b.to_str().unwrap(), "--quiet"]);
-    same_results(&a, &b);
+    resume_equals(&a, &b);
 }
 
 /// A stop at any step (the path SIGINT and SIGTERM take), away from the
@@ -288,46 +350,27 @@ fn resume_after_stop_equals_uninterrupted_bit_for_bit() {
 /// neighbour build and the unwrapped positions.
 #[test]
 fn resume_after_a_stop_at_any_step_equals_uninterrupted_bit_for_bit() {
-    let tmp = tempfile::tempdir().unwrap();
-    let (a, b, c) = (
-        tmp.path().join("a"),
-        tmp.path().join("b"),
-        tmp.path().join("c"),
-    );
-    small_run(&a, &[]);
-    let mut args = vec!["run", "--out", b.to_str().unwrap(), "--stop-after", "3777"];
-    args.extend_from_slice(&SMALL[..11]);
-    let out = jam().args(&args).output().unwrap();
-    assert!(!out.status.success());
+    let (tmp, a) = uninterrupted_small_run();
+    let (b, c) = (tmp.path().join("b"), tmp.path().join("c"));
+    small_run_stopped(&b, "3777");
     let step = json(&b.join("checkpoint.json"))["step"].as_u64().unwrap();
     assert_eq!(step, 3777, "the stop did not land where asked");
-    let out = jam()
-        .args([
-            "run",
-            "--resume",
-            b.to_str().unwrap(),
-            "--quiet",
-            "--stop-after",
-            "1234",
-        ])
+    let out = resume_command(&b)
+        .args(["--stop-after", "1234"])
         .output()
         .unwrap();
     assert!(!out.status.success());
-    run_ok(&["run", "--resume", b.to_str().unwrap(), "--quiet"]);
-    same_results(&a, &b);
+    resume_equals(&a, &b);
     // A real SIGTERM, sent while the run waits at step 3210 (after the
     // first periodic checkpoint, at 2500, and away from the others): the
     // stop lands at that step.
-    let mut args: Vec<&str> = vec!["run", "--out", c.to_str().unwrap()];
-    args.extend_from_slice(&SMALL[..11]);
-    let mut run = Hooked::spawn(tmp.path(), &args, &["step-3210"], &[]);
+    let mut run = Hooked::spawn(tmp.path(), &small_args(&c, &[]), &["step-3210"], &[]);
     run.sigterm_at("step-3210");
     let (status, err) = run.finish();
     assert_eq!(status.code(), Some(1), "{err}");
     assert!(err.contains("stopped at step 3210 of 10000"), "{err}");
     assert_eq!(json(&c.join("checkpoint.json"))["step"], 3210);
-    run_ok(&["run", "--resume", c.to_str().unwrap(), "--quiet"]);
-    same_results(&a, &c);
+    resume_equals(&a, &c);
 }
 
 #[test]
@@ -359,8 +402,7 @@ fn resume_after_sigkill_equals_uninterrupted_bit_for_bit() {
     run.kill_at("step-4321");
     assert!(!b.join("summary.json").exists());
     assert_eq!(json(&b.join("checkpoint.json"))["step"], 3750);
-    run_ok(&["run", "--resume", b.to_str().unwrap(), "--quiet"]);
-    same_results(&a, &b);
+    resume_equals(&a, &b);
 }
 
 #[test]
@@ -566,10 +608,7 @@ fn a_second_process_on_the_same_directory_is_refused() {
     // holding the lock, while the second tries.
     let mut first = Hooked::spawn(tmp.path(), &long_run_args(&dir), &["step-1234"], &[]);
     first.wait_reached("step-1234");
-    let out = jam()
-        .args(["run", "--resume", dir.to_str().unwrap(), "--quiet"])
-        .output()
-        .unwrap();
+    let out = resume_command(&dir).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(err.contains("in use by another jam process"), "{err}");
@@ -580,7 +619,7 @@ fn a_second_process_on_the_same_directory_is_refused() {
     assert!(!dir.join(".lock").exists(), "lock left behind");
     assert_eq!(json(&dir.join("checkpoint.json"))["step"], 1234);
     // SIGTERM's checkpoint resumes to the end.
-    run_ok(&["run", "--resume", dir.to_str().unwrap(), "--quiet"]);
+    resume_ok(&dir);
     assert!(dir.join("summary.json").exists());
 }
 
@@ -694,6 +733,30 @@ fn temporary_files(dir: &Path) -> Vec<String> {
         .collect()
 }
 
+/// A failed write left no temporary file and no lock in `dir`.
+fn assert_nothing_left_behind(dir: &Path) {
+    assert_eq!(temporary_files(dir), Vec::<String>::new());
+    assert!(!dir.join(".lock").exists(), "lock left behind");
+}
+
+/// The checkpoint files of a run, whose bytes a failed write must leave.
+const CHECKPOINT_FILES: [&str; 2] = ["checkpoint.json", "checkpoint.xyz"];
+
+/// The bytes of the checkpoint files in `dir`.
+fn checkpoint_bytes(dir: &Path) -> Vec<Vec<u8>> {
+    CHECKPOINT_FILES
+        .iter()
+        .map(|f| std::fs::read(dir.join(f)).unwrap())
+        .collect()
+}
+
+/// The checkpoint files in `dir` still hold the bytes `good`.
+fn assert_checkpoint_unchanged(dir: &Path, good: &[Vec<u8>]) {
+    for (f, bytes) in CHECKPOINT_FILES.iter().zip(good) {
+        assert!(&std::fs::read(dir.join(f)).unwrap() == bytes, "{f} changed");
+    }
+}
+
 /// A full disk gives a clear error and leaves the last good checkpoint
 /// intact (a real one: a 200 kB tmpfs; needs root, see
 /// [`mount_tmpfs_or_skip`]).
@@ -727,23 +790,19 @@ fn full_disk_keeps_the_last_good_checkpoint() {
         ])
         .output()
         .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr).to_string();
     let ck: Result<serde_json::Value, _> = std::fs::read_to_string(dir.join("checkpoint.json"))
         .map(|t| serde_json::from_str(&t).unwrap());
     let lock_left = dir.join(".lock").exists();
-    let leftovers: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .filter_map(|e| e.ok())
-        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
-        .collect();
+    let leftovers = temporary_files(&dir);
     Command::new("umount").arg(&mnt).status().unwrap();
-    assert_eq!(out.status.code(), Some(1), "{err}");
-    assert!(err.contains("No space left"), "{err}");
-    assert_eq!(err.lines().count(), 1, "{err}");
+    one_line_failure(&out, &["No space left"]);
     let ck = ck.expect("the last good checkpoint is still there");
     assert!(ck["step"].as_u64().unwrap() > 0);
     assert!(!lock_left, "lock left behind");
-    assert!(leftovers.is_empty(), "temporary files left behind");
+    assert!(
+        leftovers.is_empty(),
+        "temporary files left behind: {leftovers:?}"
+    );
 }
 
 /// A full disk without a mount: the third checkpoint.json write fails with
@@ -754,41 +813,30 @@ fn full_disk_keeps_the_last_good_checkpoint() {
 /// uninterrupted result.
 #[test]
 fn an_injected_full_disk_keeps_the_last_good_checkpoint_and_resumes_bit_for_bit() {
-    let tmp = tempfile::tempdir().unwrap();
-    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
-    small_run(&a, &[]);
-    let mut args = vec!["run", "--out", b.to_str().unwrap()];
-    args.extend_from_slice(&SMALL);
+    let (tmp, a) = uninterrupted_small_run();
+    let b = tmp.path().join("b");
     // Checkpoints at steps 2500, 5000, 7500: at step 5001 the second is
     // written; its bytes are what the failed third must leave.
     let mut run = Hooked::spawn(
         tmp.path(),
-        &args,
+        &small_args(&b, &[]),
         &["step-5001"],
         &[("JAM_TEST_FAIL_WRITE", "checkpoint.json#3=ENOSPC")],
     );
     run.wait_reached("step-5001");
-    let good: Vec<Vec<u8>> = ["checkpoint.json", "checkpoint.xyz"]
-        .iter()
-        .map(|f| std::fs::read(b.join(f)).unwrap())
-        .collect();
+    let good = checkpoint_bytes(&b);
     assert_eq!(json(&b.join("checkpoint.json"))["step"], 5000);
     run.release("step-5001", false);
     let (status, err) = run.finish();
-    assert_eq!(status.code(), Some(1), "{err}");
-    assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(
-        err.contains("checkpoint.json") && err.contains("No space left on device"),
-        "{err}"
+    assert_one_line_failure(
+        status.code(),
+        &err,
+        &["checkpoint.json", "No space left on device"],
     );
-    for (f, bytes) in ["checkpoint.json", "checkpoint.xyz"].iter().zip(&good) {
-        assert!(&std::fs::read(b.join(f)).unwrap() == bytes, "{f} changed");
-    }
-    assert_eq!(temporary_files(&b), Vec::<String>::new());
-    assert!(!b.join(".lock").exists(), "lock left behind");
+    assert_checkpoint_unchanged(&b, &good);
+    assert_nothing_left_behind(&b);
     assert!(!b.join("summary.json").exists());
-    run_ok(&["run", "--resume", b.to_str().unwrap(), "--quiet"]);
-    same_results(&a, &b);
+    resume_equals(&a, &b);
 }
 
 /// A read-only directory without a mount: EROFS injected where a temporary
@@ -801,57 +849,30 @@ fn an_injected_full_disk_keeps_the_last_good_checkpoint_and_resumes_bit_for_bit(
 /// first: `read_only_directory_gives_a_clear_error_and_loses_nothing`.)
 #[test]
 fn an_injected_read_only_error_is_one_line_and_loses_nothing() {
-    let tmp = tempfile::tempdir().unwrap();
-    let (a, b, c) = (
-        tmp.path().join("a"),
-        tmp.path().join("b"),
-        tmp.path().join("c"),
-    );
-    small_run(&a, &[]);
-    let one_line_erofs = |out: &Output, file: &str| {
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(1), "{err}");
-        assert_eq!(err.lines().count(), 1, "{err}");
-        assert!(
-            err.contains(file) && err.contains("Read-only file system"),
-            "{err}"
-        );
-    };
+    let (tmp, a) = uninterrupted_small_run();
+    let (b, c) = (tmp.path().join("b"), tmp.path().join("c"));
     // A fresh run that cannot write run.json.
-    let mut args = vec!["run", "--out", c.to_str().unwrap()];
-    args.extend_from_slice(&SMALL);
     let out = jam()
-        .args(&args)
+        .args(small_args(&c, &[]))
         .env("JAM_TEST_FAIL_WRITE", "run.json#1=EROFS")
         .output()
         .unwrap();
-    one_line_erofs(&out, "run.json");
+    one_line_failure(&out, &["run.json", "Read-only file system"]);
     assert!(!c.join("run.json").exists());
-    assert!(!c.join(".lock").exists(), "lock left behind");
-    assert_eq!(temporary_files(&c), Vec::<String>::new());
+    assert_nothing_left_behind(&c);
     // A run stopped at step 3210, after its first checkpoint, resumed
     // where its next checkpoint (step 5000) cannot be created.
-    let mut args = vec!["run", "--out", b.to_str().unwrap(), "--stop-after", "3210"];
-    args.extend_from_slice(&SMALL);
-    assert_eq!(jam().args(&args).output().unwrap().status.code(), Some(1));
-    let good: Vec<Vec<u8>> = ["checkpoint.json", "checkpoint.xyz"]
-        .iter()
-        .map(|f| std::fs::read(b.join(f)).unwrap())
-        .collect();
-    let out = jam()
-        .args(["run", "--resume", b.to_str().unwrap(), "--quiet"])
+    small_run_stopped(&b, "3210");
+    let good = checkpoint_bytes(&b);
+    let out = resume_command(&b)
         .env("JAM_TEST_FAIL_WRITE", "checkpoint.json#1=EROFS")
         .output()
         .unwrap();
-    one_line_erofs(&out, "checkpoint.json");
-    for (f, bytes) in ["checkpoint.json", "checkpoint.xyz"].iter().zip(&good) {
-        assert!(&std::fs::read(b.join(f)).unwrap() == bytes, "{f} changed");
-    }
+    one_line_failure(&out, &["checkpoint.json", "Read-only file system"]);
+    assert_checkpoint_unchanged(&b, &good);
     assert_eq!(json(&b.join("checkpoint.json"))["step"], 3210);
-    assert_eq!(temporary_files(&b), Vec::<String>::new());
-    assert!(!b.join(".lock").exists(), "lock left behind");
-    run_ok(&["run", "--resume", b.to_str().unwrap(), "--quiet"]);
-    same_results(&a, &b);
+    assert_nothing_left_behind(&b);
+    resume_equals(&a, &b);
 }
 
 /// SIGKILL at many points — before run.json exists, before the first
@@ -953,13 +974,7 @@ fn sigkill_at_many_points_then_resume_is_bit_exact() {
             "kill {k} at {point}: the run had finished"
         );
     }
-    run_ok(
-        &args(&b, true)
-            .iter()
-            .map(String::as_str)
-            .collect::<Vec<_>>(),
-    );
-    same_results(&a, &b);
+    resume_equals(&a, &b);
 }
 
 /// A grid too coarse for one centre per box: every correlation frame is
@@ -1029,27 +1044,18 @@ fn read_only_directory_gives_a_clear_error_and_loses_nothing() {
             .is_ok_and(|s| s.success())
     };
     assert!(remount("remount,ro"), "cannot remount read-only");
-    let resumed = jam()
-        .args(["run", "--resume", dir.to_str().unwrap(), "--quiet"])
-        .output()
-        .unwrap();
+    let resumed = resume_command(&dir).output().unwrap();
     let fresh = jam()
         .args(["run", "--out", mnt.join("new").to_str().unwrap(), "--quiet"])
         .output()
         .unwrap();
     let after = snapshot(&dir);
     assert!(remount("remount,rw"), "cannot remount read-write");
-    let finished = jam()
-        .args(["run", "--resume", dir.to_str().unwrap(), "--quiet"])
-        .output()
-        .unwrap();
+    let finished = resume_command(&dir).output().unwrap();
     let done = dir.join("summary.json").exists();
     Command::new("umount").arg(&mnt).status().unwrap();
     for out in [&resumed, &fresh] {
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(1), "{err}");
-        assert_eq!(err.lines().count(), 1, "{err}");
-        assert!(err.contains("Read-only file system"), "{err}");
+        one_line_failure(out, &["Read-only file system"]);
     }
     assert!(before == after, "a failed resume changed the run's files");
     assert!(finished.status.success(), "{finished:?}");
@@ -1128,8 +1134,7 @@ fn a_held_lock_refuses_and_a_released_one_is_taken_over() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("run");
     std::fs::create_dir_all(&dir).unwrap();
-    let mut args = vec!["run", "--out", dir.to_str().unwrap()];
-    args.extend_from_slice(&SMALL);
+    let args = small_args(&dir, &[]);
     // Held: by this test process, naming another node.
     let mut held = std::fs::File::options()
         .create(true)
@@ -1431,10 +1436,7 @@ fn negative_rates_and_an_oversized_skin() {
         .args(["--out", tmp.path().join("skin").to_str().unwrap()])
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("--skin 1000000000 is beyond L/4"), "{err}");
-    assert_eq!(err.lines().count(), 1);
+    one_line_failure(&out, &["--skin 1000000000 is beyond L/4"]);
     assert!(!tmp.path().join("skin").join("timeseries.csv").exists());
 }
 
