@@ -3,6 +3,7 @@
 //! what `summary.json` holds, and run settings come from Python through JSON
 //! into [`jam_run::RunConfig`]'s serde form.
 
+use numpy::PyArray1;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString};
@@ -144,4 +145,10 @@ pub fn floats(what: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
         ))
     })?;
     Ok(array.as_array().to_vec())
+}
+
+/// Counts as a numpy int64 array (numpy has no unsigned default integer;
+/// a count beyond `i64::MAX` cannot occur).
+pub fn counts_array<'py>(py: Python<'py>, counts: &[u64]) -> Bound<'py, PyArray1<i64>> {
+    PyArray1::from_vec(py, counts.iter().map(|&c| c as i64).collect())
 }

@@ -12,7 +12,7 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
-use crate::convert::floats;
+use crate::convert::{counts_array, floats};
 use crate::frames::{load, require_numpy};
 
 /// A frame from a dict with the keys of `jam.read_frames`: `L`, `x`, `y`,
@@ -158,8 +158,7 @@ pub(crate) fn line_dict<'py>(
     d.set_item("c_se_ne", a(&r.c_se_ne))?;
     d.set_item("c_xx", a(&r.c_xx))?;
     d.set_item("c_yy", a(&r.c_yy))?;
-    let pairs: Vec<i64> = r.pairs.iter().map(|&p| p as i64).collect();
-    d.set_item("pairs", PyArray1::from_vec(py, pairs))?;
+    d.set_item("pairs", counts_array(py, &r.pairs))?;
     d.set_item("n", r.n)?;
     d.set_item("h", r.h)?;
     d.set_item("frames", r.frames)?;
@@ -178,8 +177,7 @@ pub(crate) fn windows_dict<'py>(
     d.set_item("c_rot", a(&r.c_rot))?;
     d.set_item("c_div", a(&r.c_div))?;
     d.set_item("c_rot_over_c_div", a(&r.ratio()))?;
-    let windows: Vec<i64> = r.windows.iter().map(|&w| w as i64).collect();
-    d.set_item("windows", PyArray1::from_vec(py, windows))?;
+    d.set_item("windows", counts_array(py, &r.windows))?;
     d.set_item("dr", r.dr)?;
     d.set_item("frames", r.frames)?;
     d.set_item("particles", r.particles)?;

@@ -113,6 +113,16 @@ fn table<'py>(py: Python<'py>, path: &Path, as_pandas: bool) -> PyResult<Bound<'
     }
 }
 
+/// numpy importable (else an ImportError naming `what`), and pandas too
+/// with `as_pandas`.
+fn require_modules(py: Python<'_>, what: &str, as_pandas: bool) -> PyResult<()> {
+    require_numpy(py, what)?;
+    if as_pandas {
+        pandas(py)?;
+    }
+    Ok(())
+}
+
 fn pandas(py: Python<'_>) -> PyResult<Bound<'_, PyModule>> {
     py.import("pandas").map_err(|e| {
         PyImportError::new_err(format!(
@@ -192,10 +202,7 @@ fn run_dict<'py>(py: Python<'py>, dir: &Path, as_pandas: bool) -> PyResult<Bound
 #[pyfunction]
 #[pyo3(signature = (dir, *, as_pandas = false))]
 pub fn load_run(py: Python<'_>, dir: PathBuf, as_pandas: bool) -> PyResult<Bound<'_, PyDict>> {
-    require_numpy(py, "jam.load_run")?;
-    if as_pandas {
-        pandas(py)?;
-    }
+    require_modules(py, "jam.load_run", as_pandas)?;
     run_dict(py, &dir, as_pandas)
 }
 
@@ -215,10 +222,7 @@ pub fn load_run(py: Python<'_>, dir: PathBuf, as_pandas: bool) -> PyResult<Bound
 #[pyfunction]
 #[pyo3(signature = (dir, *, as_pandas = false))]
 pub fn load_sweep(py: Python<'_>, dir: PathBuf, as_pandas: bool) -> PyResult<Bound<'_, PyDict>> {
-    require_numpy(py, "jam.load_sweep")?;
-    if as_pandas {
-        pandas(py)?;
-    }
+    require_modules(py, "jam.load_sweep", as_pandas)?;
     let json_path = dir.join("sweep.json");
     if !json_path.exists() {
         return Err(PyFileNotFoundError::new_err(format!(
