@@ -504,25 +504,32 @@ fn a_bound_that_proves_coverage_after_a_strain_change_skips_the_scan() {
 #[test]
 fn a_caller_bound_within_the_rounding_margin_of_the_edge_is_not_trusted() {
     // Right after a build (|D| = 0) a caller bound e is trusted when
-    // 2 (e + margin) <= skin at g = 0, the margin (1e-9 plus a few ulps of
-    // L) covering the rounding of the exact scan. e half a margin below the
-    // edge must scan; a bound without its margin would not.
-    for (e, scan) in [(0.5 * SKIN - 0.5e-9, true), (0.5 * SKIN - 2e-9, false)] {
-        let mut p = sparse();
-        let mut list = built(&mut p, 0.0);
-        let bx = LeesEdwardsBox::new(L, 0.0);
-        let hint = StepHint {
-            moved_since_prepare: Some(e),
-            ..hint_at(0.0)
-        };
-        list.prepare(&mut p, &bx, hint).unwrap();
-        assert_eq!(
-            list.displacement_scans(),
-            u64::from(scan),
-            "e = skin/2 - {}",
-            0.5 * SKIN - e
-        );
-        assert_eq!(list.rebuilds(), 1);
+    // 2 (e + margin) <= skin at g = 0. The margin is 1e-9 plus 16 ulps of
+    // L (1 + |gamma|) (neighbour.rs, "The margin covers rounding"): at
+    // gamma = 1e6 the ulps term, 3.6e-8, is the larger. e half a margin
+    // below the edge must scan; two margins below, it need not.
+    for strain in [0.0, 1e6] {
+        let margin = 1e-9 + 16.0 * f64::EPSILON * L * (1.0 + strain);
+        for (e, scan) in [
+            (0.5 * SKIN - 0.5 * margin, true),
+            (0.5 * SKIN - 2.0 * margin, false),
+        ] {
+            let mut p = sparse();
+            let mut list = built(&mut p, strain);
+            let bx = LeesEdwardsBox::new(L, strain);
+            let hint = StepHint {
+                moved_since_prepare: Some(e),
+                ..hint_at(strain)
+            };
+            list.prepare(&mut p, &bx, hint).unwrap();
+            assert_eq!(
+                list.displacement_scans(),
+                u64::from(scan),
+                "gamma {strain}, e = skin/2 - {}",
+                0.5 * SKIN - e
+            );
+            assert_eq!(list.rebuilds(), 1);
+        }
     }
 }
 
