@@ -443,6 +443,20 @@ fn carried(q: &Particles, dg: f64) -> Particles {
     r
 }
 
+/// [`displaced_in_y`], then [`carried`] through `dg` and prepared with a
+/// caller bound of 0 (nothing moved relative to the flow).
+fn displaced_then_carried(strain0: f64, a: f64, dg: f64) -> (VerletList<Harmonic>, Particles) {
+    let (mut list, q) = displaced_in_y(strain0, a);
+    let mut r = carried(&q, dg);
+    let bx = LeesEdwardsBox::new(L, strain0 + dg);
+    let hint = StepHint {
+        moved_since_prepare: Some(0.0),
+        ..hint_at(strain0 + dg)
+    };
+    list.prepare(&mut r, &bx, hint).unwrap();
+    (list, r)
+}
+
 #[test]
 fn the_bound_grows_with_the_strain_since_the_last_measurement() {
     // A disk displaced by (0, a) from its build position and then carried
@@ -456,14 +470,7 @@ fn the_bound_grows_with_the_strain_since_the_last_measurement() {
     let true_d = a * (1.0 + dg * dg).sqrt();
     assert!(!reference_covers(true_d, dg));
     assert!(reference_covers(a / (1.0 + dg), dg) && reference_covers(a * (1.0 - dg), dg));
-    let (mut list, q) = displaced_in_y(strain0, a);
-    let mut r = carried(&q, dg);
-    let bx = LeesEdwardsBox::new(L, strain0 + dg);
-    let hint = StepHint {
-        moved_since_prepare: Some(0.0),
-        ..hint_at(strain0 + dg)
-    };
-    list.prepare(&mut r, &bx, hint).unwrap();
+    let (mut list, r) = displaced_then_carried(strain0, a, dg);
     assert_eq!(
         list.displacement_scans(),
         2,
@@ -486,14 +493,7 @@ fn a_bound_that_proves_coverage_after_a_strain_change_skips_the_scan() {
     let (strain0, dg, a) = (0.3, 0.05, 0.1);
     assert!(reference_covers(a * (1.0 + dg), dg));
     assert!(!reference_covers(a * (1.0 + (2.0 * strain0 + dg)), dg));
-    let (mut list, q) = displaced_in_y(strain0, a);
-    let mut r = carried(&q, dg);
-    let bx = LeesEdwardsBox::new(L, strain0 + dg);
-    let hint = StepHint {
-        moved_since_prepare: Some(0.0),
-        ..hint_at(strain0 + dg)
-    };
-    list.prepare(&mut r, &bx, hint).unwrap();
+    let (mut list, r) = displaced_then_carried(strain0, a, dg);
     assert_eq!((list.displacement_scans(), list.rebuilds()), (1, 1));
     assert_eq!(
         evaluate(&mut list, &r, &r.pos.clone(), strain0 + dg),
