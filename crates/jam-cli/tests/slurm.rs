@@ -23,37 +23,22 @@ use std::time::{Duration, Instant};
 
 const JAM: &str = env!("CARGO_BIN_EXE_jam");
 
+#[path = "../../jam-run/tests/support/campaign_fixture.rs"]
+mod campaign_fixture;
+use campaign_fixture::{assert_same_files, campaign_toml, collected, write_campaign};
+
 /// Two tasks (two replicas of one chain of two rates, N = 1024, strains
-/// calibrated to about [`TASK_SECONDS`] per task): with `--time=1` and a
-/// lead of 58 s, Slurm's signal comes 2-32 s after a task's start
-/// (slurmctld checks limits about every 30 s), so every task is stopped
-/// and requeued at least once.
-const CAMPAIGN: &str = r#"
-out = "out"
-replicas = 2
-
-[run]
-n = 1024
-seed = 3
-corr_every = 0.02
-window_every = 0.1
-checkpoint_every = 0.5
-centres = 4
-threads = 1
-
-[[chains]]
-phi = 0.8433
-rates = [
-    { rate = 2e-2, strain = STRAIN1, transient = 0.5 },
-    { rate = 1e-2, strain = STRAIN2, transient = 0.5 },
-]
-
-[slurm]
-time = "1"
-cpus_per_task = 1
-signal_lead = 58
-job_name = "jam-test"
-"#;
+/// `s1`, `s2` calibrated to about [`TASK_SECONDS`] per task): with
+/// `--time=1` and a lead of 58 s, Slurm's signal comes 2-32 s after a
+/// task's start (slurmctld checks limits about every 30 s), so every task
+/// is stopped and requeued at least once.
+fn campaign(s1: &str, s2: &str) -> String {
+    campaign_toml(
+        "n = 1024\nseed = 3\ncheckpoint_every = 0.5\nthreads = 1\n",
+        &[("2e-2", s1, "0.5"), ("1e-2", s2, "0.5")],
+        "time = \"1\"\ncpus_per_task = 1\nsignal_lead = 58\njob_name = \"jam-test\"\n",
+    )
+}
 
 fn which(name: &str) -> Option<PathBuf> {
     let path = std::env::var("PATH").unwrap_or_default();
@@ -345,31 +330,6 @@ fn ok(out: &Output, what: &str) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
-/// Every file `jam campaign collect` writes, by path relative to `out`.
-fn collected(out: &Path) -> Vec<(PathBuf, Vec<u8>)> {
-    let mut files = Vec::new();
-    let mut stack = vec![out.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            let rel = p.strip_prefix(out).unwrap().to_path_buf();
-            if p.is_dir() {
-                if rel.starts_with("merged") {
-                    stack.push(p);
-                }
-            } else if rel.starts_with("merged")
-                || rel
-                    .extension()
-                    .is_some_and(|x| x == "svg" || x == "csv" || x == "json")
-            {
-                files.push((rel, fs::read(&p).unwrap()));
-            }
-        }
-    }
-    files.sort();
-    files
-}
-
 #[test]
 fn a_campaign_run_as_a_slurm_array_with_requeues_collects_the_local_bits() {
     let tmp = tempfile::tempdir().unwrap();
@@ -379,12 +339,7 @@ fn a_campaign_run_as_a_slurm_array_with_requeues_collects_the_local_bits() {
     let strains = std::env::var("JAM_TEST_SLURM_STRAINS")
         .unwrap_or_else(|_| calibrated_strains(root, TASK_SECONDS));
     let (s1, s2) = strains.split_once(',').unwrap();
-    let file = root.join("campaign.toml");
-    fs::write(
-        &file,
-        CAMPAIGN.replace("STRAIN1", s1).replace("STRAIN2", s2),
-    )
-    .unwrap();
+    let file = write_campaign(root, &campaign(s1, s2));
     let f = file.to_str().unwrap();
     let out = root.join("out");
 
@@ -485,17 +440,7 @@ fn a_campaign_run_as_a_slurm_array_with_requeues_collects_the_local_bits() {
     assert!(status.contains("4 of 4 runs done"), "{status}");
     ok(&jam(&["campaign", "collect", f]), "collect");
     let slurm = collected(&out);
-    assert_eq!(
-        local.iter().map(|x| &x.0).collect::<Vec<_>>(),
-        slurm.iter().map(|x| &x.0).collect::<Vec<_>>()
-    );
-    for ((path, a), (_, b)) in local.iter().zip(&slurm) {
-        assert!(
-            a == b,
-            "{} differs between the local and the Slurm campaign",
-            path.display()
-        );
-    }
+    assert_same_files(&local, &slurm, "between the local and the Slurm campaign");
     println!(
         "strains {s1},{s2}: local {local_secs:.0} s, Slurm {slurm_secs:.0} s, requeues per task {requeues:?}, begin times released {released}"
     );

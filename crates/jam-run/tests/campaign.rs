@@ -6,44 +6,24 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Duration;
 
 use jam_run::campaign::{self, Campaign, CampaignError, RunState};
 use jam_run::{RunError, RunOptions};
 
+#[path = "support/campaign_fixture.rs"]
+mod campaign_fixture;
+use campaign_fixture::{assert_same_files, campaign_toml, collected, write_campaign as write};
+
 /// A tiny campaign: N = 128, one phi, two rates, two replicas (4 runs of
 /// 300 and 200 steps).
-const TINY: &str = r#"
-out = "out"
-replicas = 2
-
-[run]
-n = 128
-seed = 1
-corr_every = 0.02
-window_every = 0.1
-checkpoint_every = 0.1
-centres = 4
-
-[[chains]]
-phi = 0.8433
-rates = [
-    { rate = 5e-3, strain = 0.4, transient = 0.1 },
-    { rate = 1e-2, strain = 0.6, transient = 0.1 },
-]
-
-[slurm]
-time = "00:10:00"
-cpus_per_task = 2
-partition = "short"
-signal_lead = 90
-"#;
-
-fn write(dir: &Path, text: &str) -> PathBuf {
-    let path = dir.join("campaign.toml");
-    fs::write(&path, text).unwrap();
-    path
+fn tiny() -> String {
+    campaign_toml(
+        "n = 128\nseed = 1\ncheckpoint_every = 0.1\n",
+        &[("5e-3", "0.4", "0.1"), ("1e-2", "0.6", "0.1")],
+        "time = \"00:10:00\"\ncpus_per_task = 2\npartition = \"short\"\nsignal_lead = 90\n",
+    )
 }
 
 fn load_err(text: &str) -> String {
@@ -57,7 +37,7 @@ fn load_err(text: &str) -> String {
 #[test]
 fn a_campaign_file_is_read_and_planned_as_one_task_per_chain_and_replica() {
     let tmp = tempfile::tempdir().unwrap();
-    let two_phis = TINY.replace(
+    let two_phis = tiny().replace(
         "[slurm]",
         "[[chains]]\nphi = 0.85\nrates = [{ rate = 1e-2, strain = 0.6, transient = 0.1 }]\n\n[slurm]",
     );
@@ -106,23 +86,23 @@ fn a_campaign_file_is_read_and_planned_as_one_task_per_chain_and_replica() {
 #[test]
 fn bad_campaign_files_are_refused_in_one_line_naming_the_key() {
     let cases: [(String, &str); 11] = [
-        (TINY.replace("replicas = 2", "replicas = 2\nreplica = 3"), "unknown field `replica`"),
-        (TINY.replace("centres = 4", "centres = 4\ncenters = 4"), "unknown field `centers`"),
-        (TINY.replace("strain = 0.4", "strain = inf"), "chains[0].rates[0] strain must be a finite number > 0, got inf"),
-        (TINY.replace("strain = 0.4", "strain = -1.0"), "chains[0].rates[0] strain must be a finite number > 0"),
-        (TINY.replace("seed = 1", "seed = 1\ndt = nan"), "[run] dt must be a finite number > 0, got NaN"),
-        (TINY.replace("rate = 5e-3", "rate = 1e-2"), "rate 0.01 is given twice for phi 0.8433"),
-        (TINY.replace("transient = 0.1 },\n    { rate = 1e-2", "transient = 0.4 },\n    { rate = 1e-2"), "--transient (0.4) must be below --strain (0.4)"),
+        (tiny().replace("replicas = 2", "replicas = 2\nreplica = 3"), "unknown field `replica`"),
+        (tiny().replace("centres = 4", "centres = 4\ncenters = 4"), "unknown field `centers`"),
+        (tiny().replace("strain = 0.4", "strain = inf"), "chains[0].rates[0] strain must be a finite number > 0, got inf"),
+        (tiny().replace("strain = 0.4", "strain = -1.0"), "chains[0].rates[0] strain must be a finite number > 0"),
+        (tiny().replace("seed = 1", "seed = 1\ndt = nan"), "[run] dt must be a finite number > 0, got NaN"),
+        (tiny().replace("rate = 5e-3", "rate = 1e-2"), "rate 0.01 is given twice for phi 0.8433"),
+        (tiny().replace("transient = 0.1 },\n    { rate = 1e-2", "transient = 0.4 },\n    { rate = 1e-2"), "--transient (0.4) must be below --strain (0.4)"),
         (
-            TINY.replace(
+            tiny().replace(
                 "rates = [\n    { rate = 5e-3, strain = 0.4, transient = 0.1 },\n    { rate = 1e-2, strain = 0.6, transient = 0.1 },\n]",
                 "rates = []",
             ),
             "chains[0] (phi 0.8433): rates is empty",
         ),
-        (TINY.replace("phi = 0.8433", "phi = 0.8433\nfrom = \"start.xyz\""), "every replica would start from the same `from` file"),
-        (TINY.replace("time = \"00:10:00\"", "time = \"ten minutes\""), "[slurm] time must be"),
-        (TINY.replace("strain = 0.4,", "strain = \"0.4\","), "line 16"),
+        (tiny().replace("phi = 0.8433", "phi = 0.8433\nfrom = \"start.xyz\""), "every replica would start from the same `from` file"),
+        (tiny().replace("time = \"00:10:00\"", "time = \"ten minutes\""), "[slurm] time must be"),
+        (tiny().replace("strain = 0.4,", "strain = \"0.4\","), "line 16"),
     ];
     for (text, want) in &cases {
         let msg = load_err(text);
@@ -132,7 +112,7 @@ fn bad_campaign_files_are_refused_in_one_line_naming_the_key() {
     let tmp = tempfile::tempdir().unwrap();
     let e = Campaign::load(&tmp.path().join("missing.toml")).unwrap_err();
     assert!(matches!(e, CampaignError::Read { .. }), "{e}");
-    let c = Campaign::load(&write(tmp.path(), TINY)).unwrap();
+    let c = Campaign::load(&write(tmp.path(), &tiny())).unwrap();
     let e = campaign::run_task(&c, 4, &RunOptions::default()).unwrap_err();
     assert_eq!(
         e.to_string(),
@@ -169,36 +149,10 @@ fn run_all(c: &Campaign, order: &[usize], threads: usize, stop_after: Option<u64
     stops
 }
 
-/// Every file `collect` writes: `campaign.csv`, `campaign.json`, the power-law
-/// plots and everything under `merged/`, by path relative to the root.
-fn collected(out: &Path) -> Vec<(PathBuf, Vec<u8>)> {
-    let mut files = Vec::new();
-    let mut stack = vec![out.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            let rel = p.strip_prefix(out).unwrap().to_path_buf();
-            if p.is_dir() {
-                if rel.starts_with("merged") {
-                    stack.push(p);
-                }
-            } else if rel.starts_with("merged")
-                || rel
-                    .extension()
-                    .is_some_and(|x| x == "svg" || x == "csv" || x == "json")
-            {
-                files.push((rel, fs::read(&p).unwrap()));
-            }
-        }
-    }
-    files.sort();
-    files
-}
-
 #[test]
 fn a_tiny_campaign_collects_the_same_bits_in_any_task_order_thread_count_or_interruption() {
     let tmp = tempfile::tempdir().unwrap();
-    let c = Campaign::load(&write(tmp.path(), TINY)).unwrap();
+    let c = Campaign::load(&write(tmp.path(), &tiny())).unwrap();
     let long = Duration::from_secs(3600);
     assert!(
         campaign::status(&c, long)
@@ -247,17 +201,13 @@ fn a_tiny_campaign_collects_the_same_bits_in_any_task_order_thread_count_or_inte
     // A stopped run, unlocked, is stalled until its task runs again.
     campaign::collect(&c).unwrap();
     let second = collected(&c.out);
-    assert_eq!(first.len(), second.len());
-    for ((pa, a), (pb, b)) in first.iter().zip(&second) {
-        assert_eq!(pa, pb);
-        assert!(a == b, "{} differs between the two campaigns", pa.display());
-    }
+    assert_same_files(&first, &second, "between the two campaigns");
 }
 
 #[test]
 fn status_tells_stalled_and_failed_runs() {
     let tmp = tempfile::tempdir().unwrap();
-    let c = Campaign::load(&write(tmp.path(), TINY)).unwrap();
+    let c = Campaign::load(&write(tmp.path(), &tiny())).unwrap();
     let opts = RunOptions {
         stop_after: Some(20),
         ..RunOptions::default()
