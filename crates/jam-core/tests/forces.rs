@@ -247,6 +247,7 @@ fn pair_sums_of_one_contact() {
     let f = sep * fm;
     assert!((s.virial[0][0] - sep.x * f.x).abs() < 1e-15);
     assert!((s.virial[0][1] - sep.x * f.y).abs() < 1e-15);
+    assert!((s.virial[1][0] - sep.y * f.x).abs() < 1e-15);
     assert!((s.virial[1][1] - sep.y * f.y).abs() < 1e-15);
     assert!((s.energy - 0.5 * (1.0 - 1.0 / 1.2f64).powi(2)).abs() < 1e-15);
     assert_eq!(s.contacts, 1);
