@@ -88,6 +88,32 @@ Lattice=\"10.0 0.0 0.0 0.0 10.0 0.0 0.0 0.0 2.0\" Properties=mass:R:1:pos:R:2:ty
     assert!((f.lees_edwards_offset - 2.5).abs() < 1e-12);
 }
 
+#[test]
+fn one_column_pos_or_velo_is_not_a_vector() {
+    // A `velo:R:1` (or `pos:R:1`) column is some scalar of another tool,
+    // not the 2D vector jam needs: it is ignored, and the vector columns
+    // that follow are the ones read.
+    let text = "2\n\
+Lattice=\"10.0 0.0 0.0 0.0 10.0 0.0 0.0 0.0 2.0\" Properties=velo:R:1:pos:R:2:diameter:R:1:vel:R:2 strain=0.0\n\
+7.0 0.5 0.5 1.0 0.1 0.2\n\
+8.0 2.5 3.5 1.4 -1.0 -2.0\n";
+    let f = read_frames(text.as_bytes()).unwrap().remove(0);
+    assert_eq!(f.particles.pos[1], DVec2::new(2.5, 3.5));
+    assert_eq!(
+        f.velocity.unwrap(),
+        vec![DVec2::new(0.1, 0.2), DVec2::new(-1.0, -2.0)]
+    );
+    let text = "2\n\
+Lattice=\"10.0 0.0 0.0 0.0 10.0 0.0 0.0 0.0 2.0\" Properties=pos:R:1:pos:R:2:diameter:R:1 strain=0.0\n\
+7.0 0.5 0.5 1.0\n\
+8.0 2.5 3.5 1.4\n";
+    let f = read_frames(text.as_bytes()).unwrap().remove(0);
+    assert_eq!(
+        f.particles.pos,
+        vec![DVec2::new(0.5, 0.5), DVec2::new(2.5, 3.5)]
+    );
+}
+
 fn err(text: &str) -> (usize, String) {
     match read_frames(text.as_bytes()).unwrap_err() {
         XyzError::Parse { line, expected, .. } => (line, expected),
