@@ -191,15 +191,20 @@ fn anticorrelated_samples_plateau_where_the_pairs_cancel() {
 
 #[test]
 fn a_constant_series_has_every_level_at_zero_error() {
-    for n in [4usize, 7, 100, 1024] {
-        let est = block_average(&vec![3.25; n]).unwrap();
-        let refl = reference_levels(&vec![3.25; n]);
+    // 0 too: its scale max |x| is 0, so only the constant path can take it
+    // (x / scale would be NaN).
+    for (n, c) in [4usize, 7, 100, 1024]
+        .into_iter()
+        .flat_map(|n| [(n, 3.25), (n, 0.0)])
+    {
+        let est = block_average(&vec![c; n]).unwrap();
+        let refl = reference_levels(&vec![c; n]);
         assert_eq!(est.levels.len(), refl.len());
         for (l, r) in est.levels.iter().zip(&refl) {
             assert_eq!((l.block_size, l.n_blocks), (r.0, r.1), "n {n}");
             assert_eq!((l.std_error, l.std_error_uncertainty), (0.0, 0.0));
         }
-        assert_eq!(est.mean, 3.25);
+        assert_eq!(est.mean, c);
         assert_eq!((est.std_error, est.naive_std_error), (0.0, 0.0));
         assert_eq!(est.tau_int, 0.5);
         assert_eq!(est.independent_blocks, n as f64);
@@ -207,4 +212,19 @@ fn a_constant_series_has_every_level_at_zero_error() {
         assert_eq!(est.chosen_level, 0);
         assert_eq!(est.warning(), None);
     }
+}
+
+#[test]
+fn the_mean_is_corrected_to_the_last_ulp() {
+    // 1 and three 2^-53, twice: the exact mean is 1/4 + 3 2^-55, whose
+    // nearest double is 1/4 + 2^-53 (computed here once, exactly rounded).
+    // A single pass sum / n loses the small terms and gives 1/4; the
+    // second pass over the deviations brings the mean back to the nearest
+    // double.
+    let t = 2f64.powi(-53);
+    let s = [1.0, t, t, t, 1.0, t, t, t];
+    let exact = 0.25 + 3.0 * 2f64.powi(-55);
+    assert_eq!(exact, 0.25 + t);
+    assert_eq!(s.iter().sum::<f64>() / 8.0, 0.25, "the single pass is off");
+    assert_eq!(block_average(&s).unwrap().mean, exact);
 }
