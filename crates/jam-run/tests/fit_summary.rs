@@ -163,6 +163,40 @@ fn exp2_errors_are_the_jackknife_of_the_leave_one_block_out_refits() {
         jackknife(&gs, refit, |p| p.b / p.a),
         "B/A error",
     );
+    close(f(&s, "B"), central.b, "B");
+    let pooled_fit = refit(&x, &g);
+    assert_eq!(
+        s["status"],
+        serde_json::to_value(&pooled_fit.status).unwrap()
+    );
+    assert_eq!(s["non_quadratic"], !pooled_fit.status.is_ok());
+    assert_eq!(s["start_converged"], true);
+    assert!(s["systematic_source"].as_str().unwrap().contains("50 %"));
+    // The start moved by -50 % and +50 % (end kept): the shifted values,
+    // and the largest change among the shifted fits that count.
+    let shifted: Vec<FitReport<Exp2Params>> = [0.5 * r.0, 1.5 * r.0]
+        .iter()
+        .map(|&s0| fit_exp2(&x, &g, None, L, Some((s0, r.1))).unwrap())
+        .collect();
+    let quantities: [(&str, &str, fn(&Exp2Params) -> f64); 3] = [
+        ("xi_shifted", "xi_systematic", |p| p.xi),
+        ("ell_shifted", "ell_systematic", |p| p.ell),
+        ("B_over_A_shifted", "B_over_A_systematic", |p| p.b / p.a),
+    ];
+    for (key, sys_key, q) in quantities {
+        let values = s[key].as_array().unwrap();
+        assert_eq!(values.len(), 2, "{key}");
+        for (v, fit) in values.iter().zip(&shifted) {
+            close(v.as_f64().unwrap(), q(&fit.params), key);
+        }
+        let sys = shifted
+            .iter()
+            .filter(|r| shifted_fit_counts(r))
+            .map(|r| (q(&r.params) - q(&central)).abs())
+            .fold(0.0_f64, f64::max);
+        assert!(sys > 0.0, "{sys_key}");
+        close(f(&s, sys_key), sys, sys_key);
+    }
     // The paper's comparison, exp1 on its own range, with its own jackknife.
     let r1 = range(&s, "exp1_range");
     let refit1 = |x: &[f64], g: &[f64]| fit_exp1(x, g, None, L, Some(r1)).unwrap();
