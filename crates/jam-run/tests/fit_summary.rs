@@ -178,7 +178,8 @@ fn exp2_errors_are_the_jackknife_of_the_leave_one_block_out_refits() {
         .iter()
         .map(|&s0| fit_exp2(&x, &g, None, L, Some((s0, r.1))).unwrap())
         .collect();
-    let quantities: [(&str, &str, fn(&Exp2Params) -> f64); 3] = [
+    type Quantity = fn(&Exp2Params) -> f64;
+    let quantities: [(&str, &str, Quantity); 3] = [
         ("xi_shifted", "xi_systematic", |p| p.xi),
         ("ell_shifted", "ell_systematic", |p| p.ell),
         ("B_over_A_shifted", "B_over_A_systematic", |p| p.b / p.a),
