@@ -163,6 +163,7 @@ fn exp2_errors_are_the_jackknife_of_the_leave_one_block_out_refits() {
         jackknife(&gs, refit, |p| p.b / p.a),
         "B/A error",
     );
+    close(f(&s, "A"), central.a, "A");
     close(f(&s, "B"), central.b, "B");
     let pooled_fit = refit(&x, &g);
     assert_eq!(
