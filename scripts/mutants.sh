@@ -30,9 +30,10 @@
 # (load 4-8), one job, warm dependency cache (docs/reliability.md, "Mutation
 # testing"): report 41 mutants in 32 min (with doctests), covers 28 in
 # 24 min, protocol 12 in 5 min, plateau 34 in 9 min; per mutant about 15 s (jam-observables),
-# 45 s (jam-fit), 50 s (jam-core). All 486 mutants of the sets below take
-# about 5 hours; the first run with an empty cache adds about 25 minutes of
-# dependency builds. Run the set of the code you changed.
+# 45 s (jam-fit), 50 s (jam-core). Every set run once (2026-12-17/18, the
+# sums of the times in docs/reliability.md): about 2.5 hours; the first run
+# with an empty cache adds about 25 minutes of dependency builds. Run the
+# set of the code you changed.
 set -euo pipefail
 
 cd "$(dirname "$0")/.."
