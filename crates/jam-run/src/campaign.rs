@@ -8,9 +8,11 @@
 //! every rate, the number of independent replicas `R` and the Slurm
 //! settings. One **task** is one chain of one `phi` for one replica (its
 //! own seed): the chains of a replica run in order, different tasks are
-//! independent. [`plan`] lists the tasks, [`run_task`] runs or resumes one,
-//! [`status`] tells where each run stands and [`collect`] merges the `R`
-//! replicas of every rate ([`merge::merge`]) and fits the power laws
+//! independent. [`plan`](crate::campaign::plan) lists the tasks,
+//! [`run_task`](crate::campaign::run_task) runs or resumes one,
+//! [`status`](crate::campaign::status) tells where each run stands and
+//! [`collect`](crate::campaign::collect) merges the `R` replicas of every
+//! rate ([`merge::merge`](crate::merge::merge)) and fits the power laws
 //! against the rate with the sweep's protocol.
 //!
 //! ```toml
