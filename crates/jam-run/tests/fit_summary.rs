@@ -21,6 +21,13 @@ const L: f64 = 150.0;
 const N_GRID: usize = 300;
 const BLOCKS: usize = 10;
 const SIGMA: f64 = 1e-3;
+/// The exp2 whose g the blocks hold (a determinable one: ell = 6 xi).
+const EXP2: Exp2Params = Exp2Params {
+    a: 1.0,
+    xi: 2.0,
+    b: 0.1,
+    ell: 12.0,
+};
 
 /// Uniform in [-0.5, 0.5) from a hash of `k` (splitmix64).
 fn uniform(k: u64) -> f64 {
@@ -43,6 +50,11 @@ fn block_g(b: usize, g: &dyn Fn(f64) -> f64) -> Vec<f64> {
             }
         })
         .collect()
+}
+
+/// `n` blocks of [`block_g`].
+fn blocks_of(n: usize, g: &dyn Fn(f64) -> f64) -> Vec<Vec<f64>> {
+    (0..n).map(|b| block_g(b, g)).collect()
 }
 
 /// An accumulator of one frame whose table is `g`: one pair per distance,
@@ -125,15 +137,7 @@ fn close(got: f64, want: f64, what: &str) {
 
 #[test]
 fn exp2_errors_are_the_jackknife_of_the_leave_one_block_out_refits() {
-    let truth = Exp2Params {
-        a: 1.0,
-        xi: 2.0,
-        b: 0.1,
-        ell: 12.0,
-    };
-    let gs: Vec<Vec<f64>> = (0..BLOCKS)
-        .map(|b| block_g(b, &|x| exp2_model(x, &truth, L)))
-        .collect();
+    let gs = blocks_of(BLOCKS, &|x| exp2_model(x, &EXP2, L));
     let s = summary_of(&gs);
     assert_eq!(s["model"], "exp2", "{s}");
     assert_eq!(s["jackknife_blocks"], BLOCKS);
@@ -220,9 +224,7 @@ fn exp1_summary_holds_the_exp1_fit_its_errors_and_shifts() {
         xi: 3.0,
         b_bar: 0.0,
     };
-    let gs: Vec<Vec<f64>> = (0..BLOCKS)
-        .map(|b| block_g(b, &|x| exp1_model(x, &truth, L)))
-        .collect();
+    let gs = blocks_of(BLOCKS, &|x| exp1_model(x, &truth, L));
     let s = summary_of(&gs);
     assert_eq!(s["model"], "exp1", "{s}");
     let r = range(&s, "range");
@@ -272,13 +274,7 @@ fn blocks_without_frames_give_no_jackknife_error() {
     // One block holds every frame, two have none (a run still going): a
     // leave-one-out without the full block has no table, so no error can be
     // formed, while the fit itself is the full block's.
-    let truth = Exp2Params {
-        a: 1.0,
-        xi: 2.0,
-        b: 0.1,
-        ell: 12.0,
-    };
-    let g = block_g(0, &|x| exp2_model(x, &truth, L));
+    let g = block_g(0, &|x| exp2_model(x, &EXP2, L));
     let blocks = vec![
         accumulator(&g),
         LineAccumulator::new(),
@@ -297,9 +293,7 @@ fn blocks_without_frames_give_no_jackknife_error() {
         assert!(s[key].is_null(), "{key}: {}", s[key]);
     }
     // Two full blocks are enough for a jackknife.
-    let gs: Vec<Vec<f64>> = (0..2)
-        .map(|b| block_g(b, &|x| exp2_model(x, &truth, L)))
-        .collect();
+    let gs = blocks_of(2, &|x| exp2_model(x, &EXP2, L));
     let s = summary_of(&gs);
     assert_eq!(s["jackknife_blocks"], 2);
     let r = range(&s, "range");
