@@ -1,37 +1,39 @@
 #!/usr/bin/env python3
 """Where jam's lead over LAMMPS comes from (docs/performance.md, "Where the
 lead comes from"): split each code's step into its neighbour-list builds and
-the rest, from LAMMPS's own timing breakdown (docs/data/lammps-breakdown/,
-the timed run: the last breakdown of each log) and jam's build cost (the
-rebuild-alone harness: 42 ms at N = 262144 on one thread, scaled by N),
-with run 11's one-thread medians for the step times.
+the rest, both timed in the same run of measure-performance.sh:
 
-    python3 docs/performance_split.py"""
-import json, os, re, statistics
+- jam: every Euler run's `rebuild_seconds` (the time inside its builds) and
+  `seconds`; medians over the runs of the build time per step and the rest
+  per step;
+- LAMMPS: the Neigh section of its own timing breakdown (the point's
+  `lammps_breakdown` run, lammps-breakdown.sh) as a share of its loop time,
+  applied to the median step time of the alternated runs.
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-JAM_BUILD_S_262144 = 0.042  # one build, one thread (performance.md, 2026-12-14)
+    python3 docs/performance_split.py < docs/performance-run12.jsonl"""
+import json, statistics, sys
 
-runs = [json.loads(l) for l in open(os.path.join(HERE, "performance-run11.jsonl"))]
-print("| N | LAMMPS builds / 1000 steps | LAMMPS Neigh share | jam builds / 1000 steps | "
-      "ratio of the non-build work per step | ratio if LAMMPS built as rarely as jam | "
-      "ratio of the median step times | factor from the build rate |")
-print("|---|---|---|---|---|---|---|---|")
-for d in runs:
-    if d["threads"] != 1:
-        continue
-    n = d["n"]
-    log = open(os.path.join(HERE, "data", "lammps-breakdown", f"lammps-{n}.log")).read()
-    share = float(re.findall(r"^Neigh\s*\|.*\|\s*([\d.]+)\s*$", log, re.M)[-1]) / 100
-    builds_l = int(re.findall(r"^Neighbor list builds = (\d+)", log, re.M)[-1])
-    steps_l = d["lammps"][0]["steps"]
+print("| N | threads | LAMMPS builds / 1000 steps | LAMMPS Neigh share | jam builds / 1000 steps | "
+      "jam build share | jam ms per build | ratio of the non-build work per step | "
+      "ratio if LAMMPS built as rarely as jam | ratio of the median step times | factor from the build rate |")
+print("|---|---|---|---|---|---|---|---|---|---|---|")
+for line in sys.stdin:
+    d = json.loads(line)
+    n, b = d["n"], d["lammps_breakdown"]
+    share_l = b["section_seconds"]["Neigh"] / b["seconds"]
+    r_l = b["neighbour_builds_total"] / b["steps"]
     t_l = n / statistics.median(x["particle_steps_per_s"] for x in d["lammps"])
-    t_j = n / statistics.median(x["particle_steps_per_s"] for x in d["jam_euler"])
-    r_l = builds_l / steps_l
-    r_j = d["jam_euler"][0]["rebuilds_per_1000_steps"] / 1000
-    t_l_build = share * t_l
-    t_j_build = r_j * JAM_BUILD_S_262144 * n / 262144
-    t_l_rest, t_j_rest = t_l - t_l_build, t_j - t_j_build
+    runs = d["jam_euler"]
+    t_j_build = statistics.median(x["rebuild_seconds"] / x["steps"] for x in runs)
+    t_j_rest = statistics.median((x["seconds"] - x["rebuild_seconds"]) / x["steps"] for x in runs)
+    t_j = n / statistics.median(x["particle_steps_per_s"] for x in runs)
+    builds_j = sum(x["neighbour_rebuilds"] for x in runs)
+    r_j = builds_j / sum(x["steps"] for x in runs)
+    per_build = sum(x["rebuild_seconds"] for x in runs) / builds_j
+    t_l_build = share_l * t_l
+    t_l_rest = t_l - t_l_build
+    # LAMMPS with jam's build rate, each of its builds costing what it does now.
     rare = (t_l_rest + r_j / r_l * t_l_build) / t_j
-    print(f"| {n} | {1000 * r_l:.0f} | {100 * share:.1f} % | {1000 * r_j:.1f} | "
+    print(f"| {n} | {d['threads']} | {1000 * r_l:.0f} | {100 * share_l:.1f} % | {1000 * r_j:.1f} | "
+          f"{100 * t_j_build / (t_j_build + t_j_rest):.1f} % | {1000 * per_build:.1f} | "
           f"{t_l_rest / t_j_rest:.2f} | {rare:.2f} | {t_l / t_j:.2f} | {t_l / t_j / rare:.2f} |")

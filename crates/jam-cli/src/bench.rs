@@ -219,6 +219,9 @@ pub fn run_bench(args: &BenchArgs) -> Result<serde_json::Value, String> {
             "force_evaluations_per_s": n as f64 * summary.force_evaluations as f64 / summary.seconds,
             "neighbour_rebuilds": summary.rebuilds,
             "rebuilds_per_1000_steps": 1000.0 * summary.rebuilds as f64 / args.steps as f64,
+            // The step split into its builds and the rest (docs/performance.md,
+            // "Where the lead comes from"), timed in this run.
+            "rebuild_seconds": summary.build_seconds,
             "peak_rss_bytes_per_particle": peak.map(|b| b as f64 / n as f64),
             "phi": BENCH_PHI,
             "rate": args.rate,

@@ -1234,6 +1234,10 @@ fn bench_reports_the_steps_it_timed() {
     let evals = v["force_evaluations_per_s"].as_f64().unwrap();
     assert!((evals / rate - 2.0).abs() < 1e-9, "{evals} against {rate}");
     assert!(v["neighbour_rebuilds"].as_u64().unwrap() <= 30);
+    // The builds' time is part of the timed steps' time (0 when none).
+    let build = v["rebuild_seconds"].as_f64().unwrap();
+    assert!((0.0..=seconds).contains(&build), "{build} of {seconds}");
+    assert_eq!(build > 0.0, v["neighbour_rebuilds"].as_u64().unwrap() > 0);
     fails(
         &["bench", "--n", "256", "--steps", "0"],
         1,

@@ -243,6 +243,14 @@ pub trait ForceField: Send {
         0
     }
 
+    /// Wall-clock seconds spent in those rebuilds so far (0 for fields
+    /// without one). A timing for benchmarks (`jam bench` splits a step
+    /// into builds and the rest with it); nothing a run computes reads it,
+    /// so results stay independent of the machine.
+    fn build_seconds(&self) -> f64 {
+        0.0
+    }
+
     /// The state of the last neighbour build, with the build's positions in
     /// the particles' current memory order; `None` for a field that keeps no
     /// such state (the default) or has not built yet. Saved in a checkpoint,

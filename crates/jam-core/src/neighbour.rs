@@ -144,6 +144,9 @@ pub struct VerletList<P> {
     scratch_species: Vec<crate::Species>,
     grid_len: f64,
     rebuilds: u64,
+    /// Wall-clock seconds spent in builds (a timing for benchmarks only:
+    /// nothing a run computes reads it).
+    build_seconds: f64,
     /// `(a, gamma)`: an upper bound `a` on the largest nonaffine displacement
     /// since the build of the positions last prepared or evaluated, at
     /// strain `gamma`. `None` when unknown.
@@ -201,6 +204,7 @@ impl<P: PairLaw + 'static> VerletList<P> {
             scratch_species: Vec::new(),
             grid_len: 0.0,
             rebuilds: 0,
+            build_seconds: 0.0,
             moved_bound: None,
             scans: 0,
             pool: LazyPool::default(),
@@ -398,6 +402,7 @@ impl<P: PairLaw + 'static> VerletList<P> {
         bx: &LeesEdwardsBox,
         hint: StepHint,
     ) -> Result<(), CoreError> {
+        let start = std::time::Instant::now();
         particles.validate()?;
         let n = particles.len();
         if n >= MAX_PARTICLES {
@@ -424,6 +429,7 @@ impl<P: PairLaw + 'static> VerletList<P> {
         self.skin_used = self.skin.max(needed).min(0.5 * (bx.length - self.d_max));
         particles.wrap(bx);
         self.build(particles, bx);
+        self.build_seconds += start.elapsed().as_secs_f64();
         Ok(())
     }
 
@@ -926,6 +932,10 @@ impl<P: PairLaw + 'static> ForceField for VerletList<P> {
         self.rebuilds
     }
 
+    fn build_seconds(&self) -> f64 {
+        self.build_seconds
+    }
+
     fn build_state(&self) -> Option<BuildState> {
         self.built.then(|| BuildState {
             positions: self.ref_pos.clone(),
@@ -959,7 +969,9 @@ impl<P: PairLaw + 'static> ForceField for VerletList<P> {
         self.skin_used = state.skin.min(0.5 * (length - self.d_max));
         // The positions are those the build saw, already wrapped: no wrap
         // here, so the grid, the cell order and the list come out the same.
+        let start = std::time::Instant::now();
         self.build(particles, &bx);
+        self.build_seconds += start.elapsed().as_secs_f64();
         self.moved_bound = None;
         Ok(())
     }

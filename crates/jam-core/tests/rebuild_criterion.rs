@@ -153,9 +153,13 @@ fn prepare_rebuilds_exactly_outside_the_criterion() {
             let mut q = p.clone();
             q.pos = moved(&p, g, a * DVec2::new(0.8, -0.6));
             let bx = LeesEdwardsBox::new(L, strain0 + g);
+            let build_seconds = list.build_seconds();
+            assert!(build_seconds > 0.0, "the first build is timed");
             list.prepare(&mut q, &bx, hint_at(strain0 + g)).unwrap();
             let rebuilt = list.rebuilds() == 2;
             assert_eq!(rebuilt, !inside, "strain0 {strain0}, a {a}, g {g}");
+            // Only a build adds to the builds' time.
+            assert_eq!(list.build_seconds() > build_seconds, rebuilt);
             assert_eq!(
                 list.build_strain(),
                 if rebuilt { strain0 + g } else { strain0 }

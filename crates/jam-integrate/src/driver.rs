@@ -268,6 +268,9 @@ pub struct RunSummary {
     pub rebuilds: u64,
     /// Wall-clock seconds.
     pub seconds: f64,
+    /// Wall-clock seconds of those spent in neighbour rebuilds
+    /// ([`ForceField::build_seconds`]; 0 for fields without a list).
+    pub build_seconds: f64,
 }
 
 /// Drives a sheared simulation.
@@ -518,6 +521,7 @@ impl ShearDriver {
     ) -> Result<RunSummary, RunError> {
         let start = std::time::Instant::now();
         let rebuilds0 = self.rebuilds();
+        let build_seconds0 = self.field.build_seconds();
         for _ in 0..steps {
             self.step_once()?;
             if every > 0 && self.step.is_multiple_of(every) {
@@ -529,6 +533,7 @@ impl ShearDriver {
             force_evaluations: steps * self.stepper.force_evaluations() as u64,
             rebuilds: self.rebuilds() - rebuilds0,
             seconds: start.elapsed().as_secs_f64(),
+            build_seconds: self.field.build_seconds() - build_seconds0,
         })
     }
 
