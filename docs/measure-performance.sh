@@ -11,6 +11,8 @@
 # LAMMPS comes from $LAMMPS_VENV (the peer script's; default ~/.cache/jam-peers/lammps-venv).
 J=${JAM:-target/release/jam}
 here=$(dirname "$0")
+# The ratio depends on the CPU (performance.md, run 12 against runs 10-11): record it.
+cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
 REPEATS=${REPEATS:-3}
 for n in ${NS:-16384 65536 262144}; do
   for t in ${THREADS:-1 2}; do
@@ -22,6 +24,6 @@ for n in ${NS:-16384 65536 262144}; do
     done
     H=$($J bench --n $n --from /tmp/s$n.xyz --threads $t --steps 1000 --integrator heun)
     B=$(bash $here/lammps-breakdown.sh $n $t 2000)
-    echo "{\"n\":$n,\"threads\":$t,\"lammps\":$L],\"jam_euler\":${E%,}],\"jam_heun\":$H,\"lammps_breakdown\":$B}"
+    echo "{\"n\":$n,\"threads\":$t,\"lammps\":$L],\"jam_euler\":${E%,}],\"jam_heun\":$H,\"lammps_breakdown\":$B,\"cpu\":\"$cpu\"}"
   done
 done
