@@ -11,9 +11,13 @@ Per rate: the model, xi, ell, B/A with jackknife (statistical) and start
 (systematic) errors. Per quantity: the power-law exponent against the
 rate, fitted by weighted least squares in logs over the rates where the
 quantity is determined (exp2 for xi, ell and B/A: the paper's 1/z is from
-exp2's xi), its error from the weights, and the start systematic as the
+exp2's xi), its error from the weights (times sqrt(chi^2/dof) where that
+exceeds 1), the local slopes between neighbouring rates beside it, and the
+start systematic as the
 largest change of the exponent when every rate's fit start moves to its
-+50 % (or -50 %) shift together, as `jam sweep` does. Quantities not
++50 % (or -50 %) shift together, as `jam sweep` does (where a rate has
+no fit from one shift's start, its other shift's value stands in, and the
+quantity's note says so). Quantities not
 measured here are null. The standard library and the jam package
 (jam.power_law; pip install ./crates/jam-py, docs/python.md).
 """
@@ -103,12 +107,40 @@ def exponent(rs, key, name, sign):
     else:
         fit = power_law
     a, err, chi2 = fit(x, [r[key] for r in pts], [r[key + "_error"] for r in pts])
-    sys = []
+    if chi2 is not None and chi2 > 1:
+        # A scatter about the line larger than the errors (the curvature of a
+        # crossover): the error grows by sqrt(chi^2/dof), as in sweep_runs.
+        err *= chi2 ** 0.5
+        base["note"] = f"error scaled by sqrt(chi^2/dof) = {chi2 ** 0.5:.2f}"
+    if len(pts) > 2:
+        # The local slopes between neighbouring rates beside the fit, to show
+        # a bend (statistical errors only, first order).
+        base["local_slopes"] = []
+        for p, q in zip(pts, pts[1:]):
+            a_pq, e_pq = local_power_law([p["rate"], q["rate"]], [p[key], q[key]],
+                                         [p[key + "_error"], q[key + "_error"]])[:2]
+            base["local_slopes"].append({"rates": [p["rate"], q["rate"]],
+                                         "value": sign * a_pq, "error": e_pq})
+    sys, stand_ins = [], set()
     for side in (0, 1):
-        ys = [r["_shifted"][key][side] if len(r["_shifted"][key]) > side else None for r in pts]
+        ys = []
+        for r in pts:
+            shifted = (r["_shifted"][key] + [None, None])[:2]
+            v = shifted[side]
+            if v is None and shifted[1 - side] is not None:
+                # No fit from this side's start at this rate: its other
+                # shift stands in (a rate's own systematic is the larger
+                # change of the two, so this keeps every rate's share).
+                v = shifted[1 - side]
+                stand_ins.add(r["rate"])
+            ys.append(v)
         if all(v is not None and v > 0 for v in ys):
             a_side, _, _ = fit(x, ys, [r[key + "_error"] for r in pts])
             sys.append(abs(a_side - a))
+    if sys and stand_ins:
+        base["note"] = (base.get("note", "") + "; " if "note" in base else "") + \
+            "systematic: at rates " + ", ".join(f"{q:g}" for q in sorted(stand_ins, reverse=True)) + \
+            " one start shift had no fit and the other stood in"
     base.update({
         "value": sign * a, "error": err,
         "systematic": max(sys) if sys else None, "chi2_per_dof": chi2,
