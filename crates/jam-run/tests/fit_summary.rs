@@ -135,6 +135,19 @@ fn close(got: f64, want: f64, what: &str) {
     );
 }
 
+/// Each `(key, quantity)`: the summary's `key` is the jackknife of
+/// `quantity` over the leave-one-block-out refits.
+fn close_jackknife_errors<P: Copy>(
+    s: &Value,
+    gs: &[Vec<f64>],
+    refit: impl Fn(&[f64], &[f64]) -> FitReport<P> + Copy,
+    errors: &[(&str, fn(&P) -> f64)],
+) {
+    for &(key, q) in errors {
+        close(f(s, key), jackknife(gs, refit, q), key);
+    }
+}
+
 #[test]
 fn exp2_errors_are_the_jackknife_of_the_leave_one_block_out_refits() {
     let gs = blocks_of(BLOCKS, &|x| exp2_model(x, &EXP2, L));
@@ -150,22 +163,17 @@ fn exp2_errors_are_the_jackknife_of_the_leave_one_block_out_refits() {
     close(f(&s, "xi"), central.xi, "xi");
     close(f(&s, "ell"), central.ell, "ell");
     close(f(&s, "B_over_A"), central.b / central.a, "B/A");
-    close(f(&s, "A_error"), jackknife(&gs, refit, |p| p.a), "A error");
-    close(
-        f(&s, "xi_error"),
-        jackknife(&gs, refit, |p| p.xi),
-        "xi error",
-    );
-    close(f(&s, "B_error"), jackknife(&gs, refit, |p| p.b), "B error");
-    close(
-        f(&s, "ell_error"),
-        jackknife(&gs, refit, |p| p.ell),
-        "ell error",
-    );
-    close(
-        f(&s, "B_over_A_error"),
-        jackknife(&gs, refit, |p| p.b / p.a),
-        "B/A error",
+    close_jackknife_errors(
+        &s,
+        &gs,
+        refit,
+        &[
+            ("A_error", |p| p.a),
+            ("xi_error", |p| p.xi),
+            ("B_error", |p| p.b),
+            ("ell_error", |p| p.ell),
+            ("B_over_A_error", |p| p.b / p.a),
+        ],
     );
     close(f(&s, "A"), central.a, "A");
     close(f(&s, "B"), central.b, "B");
@@ -238,16 +246,15 @@ fn exp1_summary_holds_the_exp1_fit_its_errors_and_shifts() {
     assert_eq!(s["status"], serde_json::to_value(&central.status).unwrap());
     // Why exp2 was not the result: its verdict, not empty.
     assert!(!s["exp2_status"].as_array().unwrap().is_empty(), "{s}");
-    close(f(&s, "A_error"), jackknife(&gs, refit, |p| p.a), "A error");
-    close(
-        f(&s, "xi_error"),
-        jackknife(&gs, refit, |p| p.xi),
-        "xi error",
-    );
-    close(
-        f(&s, "Bbar_error"),
-        jackknife(&gs, refit, |p| p.b_bar),
-        "Bbar error",
+    close_jackknife_errors(
+        &s,
+        &gs,
+        refit,
+        &[
+            ("A_error", |p| p.a),
+            ("xi_error", |p| p.xi),
+            ("Bbar_error", |p| p.b_bar),
+        ],
     );
     // The start 2 moved to 1 and 3 (end kept): the shifted values and the
     // largest change among those that count.
