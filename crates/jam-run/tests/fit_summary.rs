@@ -135,13 +135,16 @@ fn close(got: f64, want: f64, what: &str) {
     );
 }
 
+/// A summary key and the fitted quantity whose jackknife error it holds.
+type ErrorOf<P> = (&'static str, fn(&P) -> f64);
+
 /// Each `(key, quantity)`: the summary's `key` is the jackknife of
 /// `quantity` over the leave-one-block-out refits.
 fn close_jackknife_errors<P: Copy>(
     s: &Value,
     gs: &[Vec<f64>],
     refit: impl Fn(&[f64], &[f64]) -> FitReport<P> + Copy,
-    errors: &[(&str, fn(&P) -> f64)],
+    errors: &[ErrorOf<P>],
 ) {
     for &(key, q) in errors {
         close(f(s, key), jackknife(gs, refit, q), key);
