@@ -70,3 +70,10 @@ fn history_tables_are_their_scripts_output() {
         );
     }
 }
+
+#[test]
+fn campaign_budgets_are_their_scripts_output() {
+    let p = "reproduction.md";
+    assert_quoted(p, "campaign_budget.py", "campaigns/ell-65536.toml");
+    assert_quoted(p, "campaign_budget.py", "campaigns/ell-262144.toml");
+}
