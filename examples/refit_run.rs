@@ -4,28 +4,33 @@
 //! entry that `summary.json` would hold: for runs made before a protocol
 //! change, without rerunning them, and for runs still going.
 //!
-//!     cargo run --release --example refit_run -- RUN_DIR [--full-blocks] [--corr FILE] [--xi-multiple C]
+//!     cargo run --release --example refit_run -- RUN_DIR [RUN_DIR...] [--full-blocks] [--corr FILE] [--xi-multiple C]
 //!
 //! A run still going has filled only its first jackknife blocks (they are
 //! fixed fractions of the whole run's frames): blocks without frames are left
 //! out, since a leave-one-out of an empty block is the pooled table and
 //! would shrink the jackknife error. With `--full-blocks` the last, partly
 //! filled block is left out too, so that every block has the same number of
-//! frames, as the jackknife assumes. The blocks used go to stderr. With
+//! frames, as the jackknife assumes. With several run directories (runs of
+//! one state point: independent runs, or segments of one trajectory), the
+//! blocks of all of them are pooled and the jackknife runs over all those
+//! blocks; runs of another `N`, rate, `phi` or box are refused. The blocks
+//! used go to stderr. With
 //! `--corr FILE` the pooled table of those blocks is written to FILE in
 //! corr.csv's format (for `jam fit` with other ranges or models). With
 //! `--xi-multiple C` the exp2 start rule is `C xi <= x_s` instead of the
-//! protocol's `xi <= x_s` (the shift for the systematic stays ±50 %).
+//! protocol's `3 xi <= x_s` (the shift for the systematic stays ±50 %).
 
 use jam::corr::LineAccumulator;
 use jam::fit::{DEFAULT_X_MIN, Protocol, StartRule};
 use jam::run::{Checkpoint, fitting::fit_with_jackknife_using};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let usage = "usage: refit_run RUN_DIR [--full-blocks] [--corr FILE] [--xi-multiple C]";
+    let usage =
+        "usage: refit_run RUN_DIR [RUN_DIR...] [--full-blocks] [--corr FILE] [--xi-multiple C]";
     let mut args = std::env::args().skip(1);
-    let dir = args.next().ok_or(usage)?;
-    let (mut full_only, mut corr_out, mut protocol) = (false, None, Protocol::PAPER);
+    let (mut dirs, mut full_only, mut corr_out, mut protocol) =
+        (Vec::new(), false, None, Protocol::PAPER);
     while let Some(a) = args.next() {
         match a.as_str() {
             "--full-blocks" => full_only = true,
@@ -37,24 +42,47 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     floor: DEFAULT_X_MIN,
                 };
             }
-            other => return Err(format!("unknown argument {other}; {usage}").into()),
+            other if other.starts_with("--") => {
+                return Err(format!("unknown argument {other}; {usage}").into());
+            }
+            dir => dirs.push(dir.to_string()),
         }
     }
-    let text = std::fs::read_to_string(std::path::Path::new(&dir).join("checkpoint.json"))?;
-    let ck: Checkpoint = serde_json::from_str(&text)?;
-    let most = ck.line_blocks.iter().map(|b| b.frames()).max().unwrap_or(0);
-    let blocks: Vec<LineAccumulator> = ck
-        .line_blocks
-        .iter()
-        .filter(|b| b.frames() > 0 && (!full_only || b.frames() == most))
-        .cloned()
-        .collect();
-    let frames: Vec<u64> = blocks.iter().map(|b| b.frames()).collect();
-    eprintln!(
-        "{} of {} blocks, frames {frames:?}",
-        blocks.len(),
-        ck.line_blocks.len()
-    );
+    if dirs.is_empty() {
+        return Err(usage.into());
+    }
+    let mut blocks: Vec<LineAccumulator> = Vec::new();
+    let mut first: Option<Checkpoint> = None;
+    for dir in &dirs {
+        let text = std::fs::read_to_string(std::path::Path::new(dir).join("checkpoint.json"))?;
+        let ck: Checkpoint = serde_json::from_str(&text)?;
+        if let Some(f) = &first {
+            let (a, b) = (&f.config, &ck.config);
+            if (a.n, a.rate, a.phi, f.length) != (b.n, b.rate, b.phi, ck.length) {
+                return Err(format!(
+                    "{dir}: another state point (N {} rate {} phi {} L {}) than {} (N {} rate {} phi {} L {})",
+                    b.n, b.rate, b.phi, ck.length, dirs[0], a.n, a.rate, a.phi, f.length
+                )
+                .into());
+            }
+        }
+        let most = ck.line_blocks.iter().map(|b| b.frames()).max().unwrap_or(0);
+        let used: Vec<LineAccumulator> = ck
+            .line_blocks
+            .iter()
+            .filter(|b| b.frames() > 0 && (!full_only || b.frames() == most))
+            .cloned()
+            .collect();
+        let frames: Vec<u64> = used.iter().map(|b| b.frames()).collect();
+        eprintln!(
+            "{dir}: {} of {} blocks, frames {frames:?}",
+            used.len(),
+            ck.line_blocks.len()
+        );
+        blocks.extend(used);
+        first.get_or_insert(ck);
+    }
+    let length = first.map(|c| c.length).ok_or(usage)?;
     let mut pooled = LineAccumulator::new();
     for block in &blocks {
         pooled.merge(block)?;
@@ -63,7 +91,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let table = pooled.result()?;
         table.to_csv(std::io::BufWriter::new(std::fs::File::create(path)?))?;
     }
-    let fit = fit_with_jackknife_using(&pooled.result()?, &blocks, ck.length, &protocol);
+    let fit = fit_with_jackknife_using(&pooled.result()?, &blocks, length, &protocol);
     println!("{}", serde_json::to_string_pretty(&fit.summary)?);
     Ok(())
 }
