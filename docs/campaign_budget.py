@@ -57,8 +57,9 @@ def main():
     for chain in c["chains"]:
         for r in sorted(chain["rates"], key=lambda r: -abs(r["rate"])):
             steps = r["strain"] / (abs(r["rate"]) * dt)
+            # RunConfig's defaults where the file leaves an interval out.
             frames = (r["strain"] / run.get("window_every", 0.1) * WINDOW_STEPS
-                      + r["strain"] / run.get("corr_every", 0.1) * LINE_STEPS)
+                      + r["strain"] / run.get("corr_every", 0.01) * LINE_STEPS)
             hours = (steps + frames) / speed / 3600
             total_h += hours
             sampled = replicas * (r["strain"] - r["transient"])

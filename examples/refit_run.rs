@@ -14,7 +14,9 @@
 //! frames, as the jackknife assumes. With several run directories (runs of
 //! one state point: independent runs, or segments of one trajectory), the
 //! blocks of all of them are pooled and the jackknife runs over all those
-//! blocks; runs of another `N`, rate, `phi` or box are refused. The blocks
+//! blocks; runs of another state point (`jam_run::StatePoint`, as `jam merge`
+//! checks it: `N`, box, `phi`, rate, time step, stepper, pair law, frame
+//! intervals, grid) are refused. The blocks
 //! used go to stderr. With
 //! `--corr FILE` the pooled table of those blocks is written to FILE in
 //! corr.csv's format (for `jam fit` with other ranges or models). With
@@ -23,7 +25,7 @@
 
 use jam::corr::LineAccumulator;
 use jam::fit::{DEFAULT_X_MIN, Protocol, StartRule};
-use jam::run::{Checkpoint, fitting::fit_with_jackknife_using};
+use jam::run::{Checkpoint, StatePoint, fitting::fit_with_jackknife_using};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let usage =
@@ -57,13 +59,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let text = std::fs::read_to_string(std::path::Path::new(dir).join("checkpoint.json"))?;
         let ck: Checkpoint = serde_json::from_str(&text)?;
         if let Some(f) = &first {
-            let (a, b) = (&f.config, &ck.config);
-            if (a.n, a.rate, a.phi, f.length) != (b.n, b.rate, b.phi, ck.length) {
-                return Err(format!(
-                    "{dir}: another state point (N {} rate {} phi {} L {}) than {} (N {} rate {} phi {} L {})",
-                    b.n, b.rate, b.phi, ck.length, dirs[0], a.n, a.rate, a.phi, f.length
-                )
-                .into());
+            // The merge's rule (docs/cluster.md): one physics, one measurement.
+            if let Some(d) = StatePoint::of(f).first_difference(&StatePoint::of(&ck)) {
+                return Err(format!("{dir}: another state point than {}: {d}", dirs[0]).into());
             }
         }
         let most = ck.line_blocks.iter().map(|b| b.frames()).max().unwrap_or(0);

@@ -79,7 +79,9 @@ pub struct StatePoint {
 }
 
 impl StatePoint {
-    fn of(ck: &Checkpoint) -> Self {
+    /// The state point of a run, from its checkpoint (`N` counted in the
+    /// particles, the pair law as recorded, harmonic for older runs).
+    pub fn of(ck: &Checkpoint) -> Self {
         let c = &ck.config;
         Self {
             n: ck.id.len(),
@@ -101,8 +103,9 @@ impl StatePoint {
         }
     }
 
-    /// The first setting in which `other` differs, as `name a vs b`.
-    fn first_difference(&self, other: &Self) -> Option<String> {
+    /// The first setting in which `other` differs, as `name a vs b`
+    /// (`None` when they are the same state point).
+    pub fn first_difference(&self, other: &Self) -> Option<String> {
         let (Ok(serde_json::Value::Object(a)), Ok(serde_json::Value::Object(b))) =
             (serde_json::to_value(self), serde_json::to_value(other))
         else {
