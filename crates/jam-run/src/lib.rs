@@ -23,6 +23,7 @@
 //! ```
 
 pub mod analysis;
+pub mod blocks;
 /// Campaigns: state points, chains of rates and replicas from one TOML
 /// file, run as the tasks of a Slurm job array, then merged and tabulated.
 pub mod campaign;

@@ -1,0 +1,240 @@
+//! `jam_run::blocks` against independent references: the complete blocks
+//! of a stopped run are the same blocks as those of the same run finished;
+//! all the blocks of a finished run give its own `corr.csv`, `windows.csv`
+//! and fit; two runs pooled give `jam merge`'s tables; a blocks file reads
+//! back as the set it was written from; other state points, unequal blocks
+//! and foreign files are refused in one line.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use jam_corr::LineAccumulator;
+use jam_fit::Protocol;
+use jam_run::blocks::{BLOCKS_FORMAT, BlockFilter, BlockSet};
+use jam_run::merge::merge;
+use jam_run::{Checkpoint, RunConfig, RunError, RunOptions, Summary};
+
+/// Steps per strain unit at the rate below (dt = 0.2).
+const STEPS_PER_STRAIN: f64 = 1.0 / (1e-2 * 0.2);
+
+/// N = 256 at 1e-2: 100 line frames in 10 blocks of 10, 10 window frames.
+fn config(seed: u64, rate: f64, sampled: f64) -> RunConfig {
+    RunConfig {
+        n: 256,
+        rate,
+        seed,
+        transient: 0.2,
+        strain: 0.2 + sampled,
+        corr_every: 0.01,
+        window_every: Some(0.1),
+        checkpoint_every: 0.5,
+        centres: 4,
+        ..RunConfig::default()
+    }
+}
+
+fn run_in(config: RunConfig, dir: &Path, stop_after: Option<u64>) -> Result<Summary, RunError> {
+    let opts = RunOptions {
+        stop_after,
+        ..RunOptions::new(dir)
+    };
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| jam_run::start(config, &opts))
+}
+
+/// The runs every test reads, made once: `a` (seed 1) and `b` (seed 2)
+/// finished, `a-stopped` the run `a` stopped in its fifth block.
+fn runs() -> &'static (PathBuf, Summary) {
+    static ROOT: OnceLock<(PathBuf, Summary)> = OnceLock::new();
+    ROOT.get_or_init(|| {
+        let root = Path::new(env!("CARGO_TARGET_TMPDIR")).join("blocks-runs");
+        let _ = fs::remove_dir_all(&root);
+        let a = run_in(config(1, 1e-2, 1.0), &root.join("a"), None).unwrap();
+        run_in(config(2, 1e-2, 1.0), &root.join("b"), None).unwrap();
+        // Transient, then 4.5 blocks of 0.1 strain each.
+        let steps = ((0.2 + 0.45) * STEPS_PER_STRAIN).round() as u64;
+        let stopped = run_in(config(1, 1e-2, 1.0), &root.join("a-stopped"), Some(steps));
+        assert!(
+            matches!(stopped, Err(RunError::Stopped { .. })),
+            "{stopped:?}"
+        );
+        (root, a)
+    })
+}
+
+fn dir(name: &str) -> PathBuf {
+    runs().0.join(name)
+}
+
+fn checkpoint(name: &str) -> Checkpoint {
+    Checkpoint::load(&dir(name).join("checkpoint.json")).unwrap()
+}
+
+fn csv(write: impl FnOnce(&mut Vec<u8>) -> std::io::Result<()>) -> String {
+    let mut out = Vec::new();
+    write(&mut out).unwrap();
+    String::from_utf8(out).unwrap()
+}
+
+/// Two CSV tables with the same header and the same numbers to 1e-12
+/// (NaN matching NaN).
+fn assert_close(a: &str, b: &str) {
+    let (la, lb): (Vec<&str>, Vec<&str>) = (a.lines().collect(), b.lines().collect());
+    assert_eq!(la.len(), lb.len());
+    assert_eq!(la[0], lb[0]);
+    for (ra, rb) in la[1..].iter().zip(&lb[1..]) {
+        for (va, vb) in ra.split(',').zip(rb.split(',')) {
+            let (x, y): (f64, f64) = (va.parse().unwrap(), vb.parse().unwrap());
+            let same = (x.is_nan() && y.is_nan()) || (x - y).abs() <= 1e-12 * x.abs().max(y.abs());
+            assert!(same, "{ra} vs {rb}");
+        }
+    }
+}
+
+#[test]
+fn a_stopped_runs_complete_blocks_are_the_finished_runs_first_blocks() {
+    let finished = checkpoint("a");
+    let full = BlockSet::load(&dir("a-stopped"), BlockFilter::Full).unwrap();
+    let filled = BlockSet::load(&dir("a-stopped"), BlockFilter::Filled).unwrap();
+    // 4.5 blocks: 4 complete, the fifth half filled.
+    assert_eq!(full.line_blocks.len(), 4);
+    assert_eq!(filled.line_blocks.len(), 5);
+    assert_eq!(full.line_blocks[..], finished.line_blocks[..4]);
+    assert_eq!(full.window_blocks[..], finished.window_blocks[..4]);
+    assert_eq!(filled.line_blocks[..4], finished.line_blocks[..4]);
+    let (part, whole) = (
+        filled.line_blocks[4].frames(),
+        finished.line_blocks[4].frames(),
+    );
+    assert!(part > 0 && part < whole, "{part} of {whole}");
+    assert_eq!(full.frames(), 40);
+    assert!((full.strain_sampled() - 0.4).abs() < 1e-12);
+    assert!(
+        full.sources[0].contains("4 of 10 blocks"),
+        "{:?}",
+        full.sources
+    );
+}
+
+#[test]
+fn all_blocks_of_a_finished_run_give_its_own_tables_and_fit() {
+    let summary = &runs().1;
+    let set = BlockSet::load(&dir("a"), BlockFilter::Full).unwrap();
+    assert_eq!(set.line_blocks.len(), 10);
+    let line = set.line_table().unwrap();
+    let windows = set.window_table().unwrap();
+    let read = |f: &str| fs::read_to_string(dir("a").join(f)).unwrap();
+    assert_eq!(csv(|w| line.to_csv(w)), read("corr.csv"));
+    assert_eq!(csv(|w| windows.to_csv(w)), read("windows.csv"));
+    let fit = set.fit(&Protocol::PAPER).unwrap();
+    let value = |v| serde_json::to_value(v).unwrap();
+    assert_eq!(value(&fit.summary), value(&summary.fit));
+}
+
+#[test]
+fn two_runs_pooled_give_the_merges_tables() {
+    let mut set = BlockSet::load(&dir("a"), BlockFilter::Full).unwrap();
+    set.pool(BlockSet::load(&dir("b"), BlockFilter::Full).unwrap())
+        .unwrap();
+    assert_eq!(set.line_blocks.len(), 20);
+    assert_eq!(set.window_blocks.len(), 20);
+    assert_eq!(set.sources.len(), 2);
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("merged");
+    merge(&[dir("a"), dir("b")], &out).unwrap();
+    // The merge sums each replica's blocks first: the same sums in another
+    // order, so equal to rounding.
+    let read = |f: &str| fs::read_to_string(out.join(f)).unwrap();
+    assert_close(
+        &csv(|w| set.line_table().unwrap().to_csv(w)),
+        &read("corr.csv"),
+    );
+    assert_close(
+        &csv(|w| set.window_table().unwrap().to_csv(w)),
+        &read("windows.csv"),
+    );
+    // The jackknife runs over all 20 blocks, not over the 2 runs.
+    let fit = set.fit(&Protocol::PAPER).unwrap();
+    assert_eq!(fit.summary.jackknife_blocks, Some(20));
+}
+
+#[test]
+fn a_blocks_file_reads_back_as_the_set_it_was_written_from() {
+    let mut set = BlockSet::load(&dir("a-stopped"), BlockFilter::Full).unwrap();
+    set.pool(BlockSet::load(&dir("b"), BlockFilter::Full).unwrap())
+        .unwrap();
+    assert_eq!(set.line_blocks.len(), 14);
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("blocks.json");
+    set.save(&path).unwrap();
+    let text = fs::read_to_string(&path).unwrap();
+    assert_eq!(text.lines().count(), 1);
+    assert!(text.contains(BLOCKS_FORMAT));
+    // A file is taken whole, whatever the filter.
+    let back = BlockSet::load(&path, BlockFilter::Filled).unwrap();
+    assert_eq!(back, set);
+    let value =
+        |s: &BlockSet| serde_json::to_value(s.fit(&Protocol::PAPER).unwrap().summary).unwrap();
+    assert_eq!(value(&back), value(&set));
+}
+
+#[test]
+fn other_state_points_unequal_blocks_and_foreign_files_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut set = BlockSet::load(&dir("a"), BlockFilter::Full).unwrap();
+    let before = set.clone();
+
+    // Another rate.
+    let mut other = set.clone();
+    other.state_point.rate = 2e-2;
+    let e = set.pool(other).unwrap_err().to_string();
+    assert!(e.contains("another state point: rate"), "{e}");
+
+    // Blocks of twice the frames: a run of twice the sampled strain.
+    let mut long = set.clone();
+    for b in &mut long.line_blocks {
+        let copy: LineAccumulator = b.clone();
+        b.merge(&copy).unwrap();
+    }
+    let e = set.pool(long).unwrap_err().to_string();
+    assert!(
+        e.contains("equal block lengths") && e.contains("20..20"),
+        "{e}"
+    );
+    // A refused pool leaves the set as it was.
+    assert_eq!(set, before);
+
+    // A run without a complete block yet.
+    let early = tmp.path().join("early");
+    let steps = ((0.2 + 0.05) * STEPS_PER_STRAIN).round() as u64;
+    run_in(config(3, 1e-2, 1.0), &early, Some(steps)).unwrap_err();
+    let e = BlockSet::load(&early, BlockFilter::Full)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("no complete jackknife block"), "{e}");
+    assert!(BlockSet::load(&early, BlockFilter::Filled).is_ok());
+
+    // Files that are not blocks files.
+    let foreign = tmp.path().join("foreign.json");
+    fs::write(&foreign, "{\"x\": 1}").unwrap();
+    let e = BlockSet::load(&foreign, BlockFilter::Full)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("foreign.json") && e.contains("format"), "{e}");
+    let mut wrong = serde_json::to_value(&before).unwrap();
+    wrong["format"] = "jam-blocks-0".into();
+    fs::write(&foreign, wrong.to_string()).unwrap();
+    let e = BlockSet::load(&foreign, BlockFilter::Full)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("jam-blocks-0") && e.contains(BLOCKS_FORMAT),
+        "{e}"
+    );
+}
