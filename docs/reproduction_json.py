@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """docs/reproduction.json from the committed tables of the N = 65536 chain
 (docs/data/chain-65536/rate-*/: run.json for N and the sampled strain,
-interim.json for a run still going, fit-current.json for the fit by the
+blocks.json for pooled runs (docs/pool_runs.sh), interim.json for a run
+still going, fit-current.json for the fit by the
 current protocol, docs/analysis.md "The fit range and its systematic
 error"; per rate the run with the most sampled strain):
 
@@ -44,9 +45,15 @@ def rows():
         run = json.load(open(os.path.join(d, "run.json")))
         fit = json.load(open(os.path.join(d, "fit-current.json")))
         c = run["config"]
-        # A run still going (interim.json) has sampled only part of its strain.
+        # Pooled blocks (blocks.json, docs/pool_runs.sh) sampled their frames;
+        # a run still going (interim.json) only part of its strain.
+        blocks = os.path.join(d, "blocks.json")
         interim = os.path.join(d, "interim.json")
-        if os.path.exists(interim):
+        if os.path.exists(blocks):
+            b = json.load(open(blocks))
+            frames = sum(x["frames"] for x in b["line_blocks"])
+            sampled = round(frames * b["state_point"]["corr_every"], 6)
+        elif os.path.exists(interim):
             sampled = json.load(open(interim))["strain_sampled"]
         else:
             sampled = round(c["strain"] - c["transient"], 12)

@@ -2,12 +2,13 @@
 """How the exp2 results of a run depend on the start rule's multiple of xi
 (docs/analysis.md, "The fit range and its systematic error").
 
-    python3 docs/start_rule.py REFIT RUN_DIR... > docs/data/start-rule-65536.csv
+    python3 docs/start_rule.py REFIT RUN_DIR|BLOCKS_FILE... > docs/data/start-rule-65536.csv
 
 REFIT is the refit_run example (`cargo build --release --example refit_run`,
 target/release/examples/refit_run). For every run directory (with its
-checkpoint.json; a run still going is refitted from its filled blocks,
-`--full-blocks`) and every factor c in C below, it refits g(x) with the
+checkpoint.json; a run still going is refitted from its complete blocks,
+`--full-blocks`) or blocks file (docs/pool_runs.sh's blocks.json: all its
+blocks, the row named after its directory) and every factor c in C below, it refits g(x) with the
 start rule `c xi <= x_s` (jackknife errors, the ±50 % start systematic)
 and writes one CSV row.
 """
@@ -30,17 +31,27 @@ def main(argv):
     out = csv.writer(sys.stdout, lineterminator="\n")
     out.writerow(["run", "rate", "sampled_strain", "blocks", "factor", "model", "start"] + FIELDS)
     for d in dirs:
-        cfg = json.load(open(os.path.join(d, "run.json")))["config"]
-        ck = json.load(open(os.path.join(d, "checkpoint.json")))
-        frames = [b["frames"] for b in ck["line_blocks"]]
-        full = [f for f in frames if f == max(frames)]
+        if os.path.isfile(d):
+            # A blocks file (docs/pool_runs.sh): every block is used; the row
+            # is named after its directory.
+            b = json.load(open(d))
+            rate, corr_every = b["state_point"]["rate"], b["state_point"]["corr_every"]
+            full = [x["frames"] for x in b["line_blocks"]]
+            name = os.path.basename(os.path.dirname(os.path.abspath(d)))
+        else:
+            cfg = json.load(open(os.path.join(d, "run.json")))["config"]
+            rate, corr_every = cfg["rate"], cfg["corr_every"]
+            ck = json.load(open(os.path.join(d, "checkpoint.json")))
+            frames = [b["frames"] for b in ck["line_blocks"]]
+            full = [f for f in frames if f == max(frames)]
+            name = os.path.basename(d.rstrip("/"))
         # sampled strain of the blocks used: frames times the frame interval
-        sampled = sum(full) * float(cfg["corr_every"])
+        sampled = sum(full) * float(corr_every)
         for c in C:
             r = subprocess.run([refit, d, "--full-blocks", "--xi-multiple", str(c)],
                                capture_output=True, text=True, check=True)
             fit = json.loads(r.stdout)
-            row = [os.path.basename(d.rstrip("/")), cfg["rate"], f"{sampled:.3g}", len(full), c,
+            row = [name, rate, f"{sampled:.3g}", len(full), c,
                    fit.get("model"), f"{fit['range'][0]:.4g}" if fit.get("range") else ""]
             row += ["" if fit.get(k) is None else f"{fit[k]:.5g}" for k in FIELDS]
             out.writerow(row)
