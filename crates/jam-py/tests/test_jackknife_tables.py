@@ -54,3 +54,21 @@ def test_bad_block_files_are_refused(tmp_path):
         jam.jackknife_tables(p)
     with pytest.raises(OSError):
         jam.jackknife_tables(tmp_path / "missing.json")
+
+
+def test_committed_blocks_files_give_their_tables():
+    """jam_run::blocks files (docs/pool_runs.sh) read in Python: the pooled
+    tables are the committed corr.csv and windows.csv beside them."""
+    import pathlib
+    data = pathlib.Path(__file__).resolve().parents[3] / "docs" / "data" / "chain-65536"
+    files = sorted(data.glob("*/blocks.json"))
+    assert files, f"no blocks.json under {data}"
+    for f in files:
+        t = jam.jackknife_tables(f)
+        assert t["blocks"] == len(json.loads(f.read_text())["line_blocks"])
+        corr = np.genfromtxt(f.parent / "corr.csv", delimiter=",", names=True)
+        windows = np.genfromtxt(f.parent / "windows.csv", delimiter=",", names=True)
+        np.testing.assert_allclose(t["pooled"]["corr"]["g"], corr["g"], rtol=1e-12,
+                                   equal_nan=True)
+        np.testing.assert_allclose(t["pooled"]["windows"]["c_rot"], windows["c_rot"],
+                                   rtol=1e-12, equal_nan=True)
