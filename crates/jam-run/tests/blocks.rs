@@ -210,6 +210,45 @@ fn other_state_points_unequal_blocks_and_foreign_files_are_refused() {
     // A refused pool leaves the set as it was.
     assert_eq!(set, before);
 
+    // 5 % is allowed (the one-frame differences of a run's own split), just:
+    // one block of 100 frames beside one of 105.
+    let merged = |blocks: &[LineAccumulator]| {
+        let mut acc = LineAccumulator::new();
+        for b in blocks {
+            acc.merge(b).unwrap();
+        }
+        acc
+    };
+    let partial = BlockSet::load(&dir("a-stopped"), BlockFilter::Filled).unwrap();
+    let (mut hundred, mut hundred_five) = (before.clone(), before.clone());
+    hundred.line_blocks = vec![merged(&before.line_blocks)];
+    let mut more = before.line_blocks.clone();
+    more.push(partial.line_blocks[4].clone());
+    assert_eq!(partial.line_blocks[4].frames(), 5);
+    hundred_five.line_blocks = vec![merged(&more)];
+    hundred.pool(hundred_five.clone()).unwrap();
+    assert_eq!(hundred.frames(), 205);
+    // 110 beside 100 is refused.
+    let mut hundred_ten = hundred_five.clone();
+    hundred_ten.line_blocks[0]
+        .merge(&partial.line_blocks[4])
+        .unwrap();
+    assert_eq!(hundred_ten.line_blocks[0].frames(), 110);
+    let mut hundred = before.clone();
+    hundred.line_blocks = vec![merged(&before.line_blocks)];
+    assert!(hundred.pool(hundred_ten).is_err());
+
+    // Windows only where every pooled set has them.
+    let mut no_windows = before.clone();
+    no_windows.window_blocks.clear();
+    let mut with_first = no_windows.clone();
+    with_first.pool(before.clone()).unwrap();
+    assert!(with_first.window_blocks.is_empty());
+    assert!(with_first.window_table().is_err());
+    let mut with_second = before.clone();
+    with_second.pool(no_windows).unwrap();
+    assert!(with_second.window_blocks.is_empty());
+
     // A run without a complete block yet.
     let early = tmp.path().join("early");
     let steps = ((0.2 + 0.05) * STEPS_PER_STRAIN).round() as u64;
