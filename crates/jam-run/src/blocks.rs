@@ -52,7 +52,7 @@ pub enum BlockFilter {
     /// block is the pooled table and would shrink the jackknife error).
     Filled,
     /// Only the complete blocks (the run's frame count has passed their
-    /// end): of a run still going, its last, partly filled block is left
+    /// end, or the run has finished): of a run still going, its last, partly filled block is left
     /// out, so that every block stands for the same strain, as the
     /// jackknife assumes.
     Full,
@@ -86,13 +86,15 @@ impl BlockSet {
         name: &str,
         filter: BlockFilter,
     ) -> Result<Self, RunError> {
-        let total = Schedule::new(&ck.config)?.corr_frames;
-        let nb = ck.line_blocks.len() as u64;
+        let schedule = Schedule::new(&ck.config)?;
+        let (total, nb) = (schedule.corr_frames, ck.line_blocks.len() as u64);
+        let finished = ck.step >= schedule.total;
         // Block b holds the frames d with block_of(d) = b, those below
         // ceil((b + 1) total / nb): it is complete once the run's frame
-        // count has passed that (frames left out for a grid collision
-        // leave a complete block a frame short).
-        let complete = |b: usize| ck.corr_frames * nb >= (b as u64 + 1) * total;
+        // count has passed that, and every block is once the run has
+        // finished (frames left out for a grid collision are not counted,
+        // so they leave the last block short of its share).
+        let complete = |b: usize| finished || ck.corr_frames * nb >= (b as u64 + 1) * total;
         let keep: Vec<usize> = (0..ck.line_blocks.len())
             .filter(|&i| {
                 ck.line_blocks[i].frames() > 0 && (filter == BlockFilter::Filled || complete(i))

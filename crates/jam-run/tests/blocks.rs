@@ -122,6 +122,23 @@ fn a_stopped_runs_complete_blocks_are_the_finished_runs_first_blocks() {
     );
 }
 
+/// A finished run whose last block is short (frames left out for a grid
+/// collision are not counted: the last block misses them) gives all its
+/// blocks; the same checkpoint before its last step does not.
+#[test]
+fn a_finished_run_with_left_out_frames_gives_every_block() {
+    let mut ck = checkpoint("a");
+    let partial = BlockSet::load(&dir("a-stopped"), BlockFilter::Filled).unwrap();
+    ck.line_blocks[9] = partial.line_blocks[4].clone();
+    ck.corr_frames = 95;
+    ck.corr_skipped = 5;
+    let set = BlockSet::of_checkpoint(&ck, "a", BlockFilter::Full).unwrap();
+    assert_eq!(set.line_blocks.len(), 10);
+    ck.step -= 1;
+    let set = BlockSet::of_checkpoint(&ck, "a", BlockFilter::Full).unwrap();
+    assert_eq!(set.line_blocks.len(), 9);
+}
+
 #[test]
 fn all_blocks_of_a_finished_run_give_its_own_tables_and_fit() {
     let summary = &runs().1;
