@@ -33,7 +33,7 @@ use crate::RunError;
 use crate::checkpoint::Checkpoint;
 use crate::files::{read_json, write_atomic};
 use crate::fitting::{RunFit, fit_with_jackknife_using};
-use crate::merge::StatePoint;
+use crate::merge::{StatePoint, pooled};
 use crate::schedule::Schedule;
 
 /// The `format` of a blocks file.
@@ -201,25 +201,30 @@ impl BlockSet {
 
     /// The pooled line correlations of all the blocks (corr.csv's table).
     pub fn line_table(&self) -> Result<LineCorrelations, RunError> {
-        let mut pooled = LineAccumulator::new();
-        for block in &self.line_blocks {
-            pooled.merge(block).map_err(failed)?;
-        }
-        pooled.result().map_err(failed)
+        pooled(
+            &self.line_blocks,
+            "the pooled blocks",
+            LineAccumulator::merge,
+        )?
+        .result()
+        .map_err(failed)
     }
 
     /// The pooled window correlations of all the blocks (windows.csv's
     /// table); an error when some pooled run had no window blocks.
     pub fn window_table(&self) -> Result<WindowCorrelations, RunError> {
-        let (first, rest) = self
-            .window_blocks
-            .split_first()
-            .ok_or_else(|| RunError::Failed("some pooled run has no window blocks".to_string()))?;
-        let mut pooled = first.clone();
-        for block in rest {
-            pooled.merge(block).map_err(failed)?;
+        if self.window_blocks.is_empty() {
+            return Err(RunError::Failed(
+                "some pooled run has no window blocks".to_string(),
+            ));
         }
-        pooled.result().map_err(failed)
+        pooled(
+            &self.window_blocks,
+            "the pooled blocks",
+            WindowAccumulator::merge,
+        )?
+        .result()
+        .map_err(failed)
     }
 
     /// The fit of the pooled `g(x)` with `protocol`, errors from the

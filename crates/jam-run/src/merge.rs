@@ -485,8 +485,9 @@ fn observables(replicas: &[Loaded], dirs: &[String]) -> BTreeMap<String, MergedM
         .collect()
 }
 
-/// Pool the blocks of one replica, in block order.
-fn pooled<T: Default>(
+/// Pool `blocks` into one accumulator, in block order; an error names
+/// `dir`.
+pub(crate) fn pooled<T: Default>(
     blocks: &[T],
     dir: &str,
     merge: impl Fn(&mut T, &T) -> Result<(), jam_corr::CorrError>,
