@@ -16,6 +16,7 @@ and writes one CSV row.
 import csv
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -32,29 +33,43 @@ def main(argv):
     out.writerow(["run", "rate", "sampled_strain", "blocks", "factor", "model", "start"] + FIELDS)
     for d in dirs:
         if os.path.isfile(d):
-            # A blocks file (docs/pool_runs.sh): every block is used; the row
-            # is named after its directory.
-            b = json.load(open(d))
-            rate, corr_every = b["state_point"]["rate"], b["state_point"]["corr_every"]
-            full = [x["frames"] for x in b["line_blocks"]]
+            # A blocks file (docs/pool_runs.sh): the row is named after its
+            # directory.
+            rate = json.load(open(d))["state_point"]["rate"]
             name = os.path.basename(os.path.dirname(os.path.abspath(d)))
         else:
-            cfg = json.load(open(os.path.join(d, "run.json")))["config"]
-            rate, corr_every = cfg["rate"], cfg["corr_every"]
-            ck = json.load(open(os.path.join(d, "checkpoint.json")))
-            frames = [b["frames"] for b in ck["line_blocks"]]
-            full = [f for f in frames if f == max(frames)]
+            rate = json.load(open(os.path.join(d, "run.json")))["config"]["rate"]
             name = os.path.basename(d.rstrip("/"))
-        # sampled strain of the blocks used: frames times the frame interval
-        sampled = sum(full) * float(corr_every)
+        blocks = sampled = None
         for c in C:
             r = subprocess.run([refit, d, "--full-blocks", "--xi-multiple", str(c)],
                                capture_output=True, text=True, check=True)
             fit = json.loads(r.stdout)
-            row = [name, rate, f"{sampled:.3g}", len(full), c,
+            if blocks is None:
+                blocks, sampled = used(r.stderr, float(fit_interval(d)))
+            row = [name, rate, f"{sampled:.3g}", blocks, c,
                    fit.get("model"), f"{fit['range'][0]:.4g}" if fit.get("range") else ""]
             row += ["" if fit.get(k) is None else f"{fit[k]:.5g}" for k in FIELDS]
             out.writerow(row)
+
+
+def fit_interval(d):
+    """The line-frame interval (strain) of a run directory or blocks file."""
+    if os.path.isfile(d):
+        return json.load(open(d))["state_point"]["corr_every"]
+    return json.load(open(os.path.join(d, "run.json")))["config"]["corr_every"]
+
+
+def used(stderr, corr_every):
+    """The blocks refit_run used, from its stderr lines `NAME: k of n
+    blocks, frames [...]` (jam_run::blocks's sources): their number and
+    the strain they sampled (frames times the frame interval)."""
+    frames = []
+    for line in stderr.splitlines():
+        m = re.search(r": \d+ of \d+ blocks, frames \[(.*)\]$", line)
+        if m and m.group(1):
+            frames += [int(x) for x in m.group(1).split(",")]
+    return len(frames), sum(frames) * corr_every
 
 
 if __name__ == "__main__":
