@@ -11,11 +11,15 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+#[path = "support/tables.rs"]
+mod tables;
+
 use jam_corr::LineAccumulator;
 use jam_fit::Protocol;
 use jam_run::blocks::{BLOCKS_FORMAT, BlockFilter, BlockSet};
 use jam_run::merge::merge;
 use jam_run::{Checkpoint, RunConfig, RunError, RunOptions, Summary};
+use tables::assert_tables_close;
 
 /// Steps per strain unit at the rate below (dt = 0.2).
 const STEPS_PER_STRAIN: f64 = 1.0 / (1e-2 * 0.2);
@@ -80,21 +84,6 @@ fn csv(write: impl FnOnce(&mut Vec<u8>) -> std::io::Result<()>) -> String {
     let mut out = Vec::new();
     write(&mut out).unwrap();
     String::from_utf8(out).unwrap()
-}
-
-/// Two CSV tables with the same header and the same numbers to 1e-12
-/// (NaN matching NaN).
-fn assert_close(a: &str, b: &str) {
-    let (la, lb): (Vec<&str>, Vec<&str>) = (a.lines().collect(), b.lines().collect());
-    assert_eq!(la.len(), lb.len());
-    assert_eq!(la[0], lb[0]);
-    for (ra, rb) in la[1..].iter().zip(&lb[1..]) {
-        for (va, vb) in ra.split(',').zip(rb.split(',')) {
-            let (x, y): (f64, f64) = (va.parse().unwrap(), vb.parse().unwrap());
-            let same = (x.is_nan() && y.is_nan()) || (x - y).abs() <= 1e-12 * x.abs().max(y.abs());
-            assert!(same, "{ra} vs {rb}");
-        }
-    }
 }
 
 #[test]
@@ -168,13 +157,15 @@ fn two_runs_pooled_give_the_merges_tables() {
     // The merge sums each replica's blocks first: the same sums in another
     // order, so equal to rounding.
     let read = |f: &str| fs::read_to_string(out.join(f)).unwrap();
-    assert_close(
+    assert_tables_close(
         &csv(|w| set.line_table().unwrap().to_csv(w)),
         &read("corr.csv"),
+        1e-12,
     );
-    assert_close(
+    assert_tables_close(
         &csv(|w| set.window_table().unwrap().to_csv(w)),
         &read("windows.csv"),
+        1e-12,
     );
     // The jackknife runs over all 20 blocks, not over the 2 runs.
     let fit = set.fit(&Protocol::PAPER).unwrap();

@@ -11,9 +11,13 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+#[path = "support/tables.rs"]
+mod tables;
+
 use jam_corr::{LineAccumulator, WindowAccumulator};
 use jam_run::merge::{MergedSummary, REPLICA_ERROR_SOURCE, merge};
 use jam_run::{Checkpoint, FitModel, FitSummary, RunConfig, RunError, RunOptions, Summary};
+use tables::{assert_tables_close, close, table};
 
 /// Replicas of the statistical test: seeds 1..=R.
 const R: u64 = 8;
@@ -82,23 +86,8 @@ fn checkpoint(dir: &Path) -> Checkpoint {
     Checkpoint::load(&dir.join("checkpoint.json")).unwrap()
 }
 
-/// The rows of a CSV table as numbers (`NaN` parses), with its header.
-fn table(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
-    let mut lines = text.lines();
-    let header = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
-    (header, rows)
-}
-
 fn column(header: &[String], name: &str) -> usize {
     header.iter().position(|h| h == name).unwrap()
-}
-
-/// Relative agreement, NaN matching NaN.
-fn close(a: f64, b: f64, rel: f64) -> bool {
-    (a.is_nan() && b.is_nan()) || (a - b).abs() <= rel * a.abs().max(b.abs()).max(1e-300)
 }
 
 #[test]
@@ -255,17 +244,18 @@ fn the_pooled_tables_are_the_weighted_sum_of_the_replicas_tables() {
     }
     let mut text = Vec::new();
     reversed.result().unwrap().to_csv(&mut text).unwrap();
-    let (_, rev) = table(&String::from_utf8(text).unwrap());
-    let (_, merged) = table(&read(&out, "corr.csv"));
-    for (a, b) in merged.iter().flatten().zip(rev.iter().flatten()) {
-        assert!(close(*a, *b, 1e-12), "{a} vs {b}");
-    }
+    assert_tables_close(
+        &String::from_utf8(text).unwrap(),
+        &read(&out, "corr.csv"),
+        1e-12,
+    );
     let mut text = Vec::new();
     reversed_w.result().unwrap().to_csv(&mut text).unwrap();
-    let (_, rev) = table(&String::from_utf8(text).unwrap());
-    for (a, b) in merged_w.iter().flatten().zip(rev.iter().flatten()) {
-        assert!(close(*a, *b, 1e-12), "{a} vs {b}");
-    }
+    assert_tables_close(
+        &String::from_utf8(text).unwrap(),
+        &read(&out, "windows.csv"),
+        1e-12,
+    );
 }
 
 /// `xi` of exp1 on the protocol's exp1 range: the fit itself when the
