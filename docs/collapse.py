@@ -61,14 +61,23 @@ def one_run(d):
     }
 
 
+WINDOW = 0.005
+"""The paper's effective-density window: points with `phi_J - phi_eff <= WINDOW`."""
+
+
+def law(sel, key):
+    """The power law of `key` (p_over_rate for beta, xi for nu) against
+    phi_J - phi_eff over runs `sel`: sweep_runs.power_law's (a, error,
+    chi^2/dof, points), the exponent being -a."""
+    pts = [r for r in sel if r[key]]
+    return power_law([r["dphi_eff"] for r in pts], [r[key] for r in pts],
+                     [r[key + "_err"] for r in pts], [r["dphi_eff_err"] for r in pts])
+
+
 def exponents(sel):
     """beta and nu (with errors, and the number of points) over runs `sel`."""
-    def law(key):
-        pts = [r for r in sel if r[key]]
-        return power_law([r["dphi_eff"] for r in pts], [r[key] for r in pts],
-                         [r[key + "_err"] for r in pts], [r["dphi_eff_err"] for r in pts])
     fmt = lambda b, e, _, n: "" if b is None else f"{-b:.2f} +- {e:.2f} ({n} points)"
-    return fmt(*law("p_over_rate")), fmt(*law("xi"))
+    return fmt(*law(sel, "p_over_rate")), fmt(*law(sel, "xi"))
 
 
 def main(argv):
@@ -89,7 +98,7 @@ def main(argv):
         xs = f"{r['xi_scaled']:.3f}" if r["xi_scaled"] else ""
         print(f"| {r['phi']} | {r['rate']:g} | {xi} | {xs} | {r['x_scaled']:.3f} | "
               f"{r['E']:.3g} | {r['dphi_eff']:.4f} | {r['p_over_rate']:.3g} |")
-    for name, sel in [("phi_J - phi_eff <= 0.005", [r for r in runs if r["dphi_eff"] <= 0.005]),
+    for name, sel in [(f"phi_J - phi_eff <= {WINDOW}", [r for r in runs if r["dphi_eff"] <= WINDOW]),
                       ("phi_J - phi_eff <= 0.02", [r for r in runs if r["dphi_eff"] <= 0.02]),
                       ("all points", runs)]:
         fb, fv = exponents(sel)

@@ -13,7 +13,8 @@
 # state point and sources), fit-current.json (the fit by the current
 # protocol, errors from the jackknife over every block), run.json (the first
 # run directory's, for N and the rate) and, with several inputs,
-# run-DIR.json for every run directory. REFIT overrides the refit_run binary.
+# run-DIR.json and (for a finished run) summary-DIR.json for every run
+# directory. REFIT overrides the refit_run binary.
 set -euo pipefail
 REPO=$(cd "$(dirname "$0")/.." && pwd)
 REFIT=${REFIT:-$REPO/target/release/examples/refit_run}
@@ -26,7 +27,13 @@ mkdir -p "$out"
 first=""
 for input in "$@"; do
     if [ -d "$input" ]; then
-        if [ $# -gt 1 ]; then cp "$input/run.json" "$out/run-$(basename "$input").json"; fi
+        if [ $# -gt 1 ]; then
+            cp "$input/run.json" "$out/run-$(basename "$input").json"
+            # A finished run's statics (an unfinished one has no summary yet).
+            if [ -f "$input/summary.json" ]; then
+                cp "$input/summary.json" "$out/summary-$(basename "$input").json"
+            fi
+        fi
         [ -n "$first" ] || first=$input
     fi
 done

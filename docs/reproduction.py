@@ -129,12 +129,24 @@ def exponents(sel):
         + pm(power_law([a["rate"], b["rate"]], [a["xi"], b["xi"]],
                        [a["xi_err"], b["xi_err"]]), sign=-1.0).replace(" (2 points)", "")
         for a, b in zip(sel, sel[1:])))
-    big = [r for r in sel if r["xi"] and r["xi"] > 6]
-    if len(big) < 2:
+    if len([r for r in sel if r["xi"] and r["xi"] > BIG_XI]) < 2:
         return
-    print("  d log(p/gammadot) / d log xi over the rates with xi > 6 (errors of both): "
-          + pm(power_law([r["xi"] for r in big], [r["p_over_rate"] for r in big],
-                         [r["p_over_rate_err"] for r in big], [r["xi_err"] for r in big])))
+    print(f"  d log(p/gammadot) / d log xi over the rates with xi > {BIG_XI:g} (errors of both): "
+          + pm(beta_over_nu(sel)))
+
+
+BIG_XI = 6.0
+"""beta/nu is the slope of p/gammadot against xi over the rates with xi > BIG_XI
+(the paper's range)."""
+
+
+def beta_over_nu(sel):
+    """d log(p/gammadot) / d log xi over the runs of `sel` with xi > BIG_XI,
+    with the errors of both: sweep_runs.power_law's (a, error, chi^2/dof,
+    points)."""
+    big = [r for r in sel if r["xi"] and r["xi"] > BIG_XI]
+    return power_law([r["xi"] for r in big], [r["p_over_rate"] for r in big],
+                     [r["p_over_rate_err"] for r in big], [r["xi_err"] for r in big])
 
 
 def main(argv):

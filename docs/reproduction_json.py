@@ -18,9 +18,24 @@ start systematic as the
 largest change of the exponent when every rate's fit start moves to its
 +50 % (or -50 %) shift together, as `jam sweep` does (where a rate has
 no fit from one shift's start, its other shift's value stands in, and the
-quantity's note says so). Quantities not
-measured here are null. The standard library and the jam package
-(jam.power_law; pip install ./crates/jam-py, docs/python.md).
+quantity's note says so).
+
+Per rate also C_rot/C_div at large r (the mean over the annuli at
+r >= 0.6 L/2, docs/reproduction.py's measure) of the most sampled run with
+a windows.csv, with the jackknife error over its blocks where it has
+blocks.json, and as its systematic the change when the first block (the
+strain right after a rate change) is left out.
+
+The quantities this chain does not measure come from the older
+sections of reproduction.md, by their scripts' own functions on their
+committed tables: the x_min and r_max exponents and beta/nu from
+docs/reproduction-65536.csv (docs/reproduction.py: equal weights, errors
+from the scatter; beta/nu over the rates with xi > 6), beta and nu from
+docs/collapse-16384.csv (docs/collapse.py: the points in the paper's
+window phi_J - phi_eff <= 0.005), each with its N, rates and protocol in
+its note. Quantities not measured at all are null. The standard library
+and the jam package (jam.power_law, jam.jackknife_tables; pip install
+./crates/jam-py, docs/python.md).
 """
 import glob
 import json
@@ -31,12 +46,34 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 from sweep_runs import jam_package  # noqa: E402
 from sweep_runs import power_law as local_power_law  # noqa: E402
-# The paper's values, for the reader (name as the paper writes it).
+from sweep_runs import box_length, read_table  # noqa: E402
+from reproduction import beta_over_nu, far_ratio  # noqa: E402
+from reproduction import rows as table_rows  # noqa: E402
+import block_trend  # noqa: E402
+import collapse  # noqa: E402
+# The paper's values, for the reader (name as the paper writes it; the
+# values reproduction.md quotes beside ours).
 PAPER = {
     "1/z": 0.270, "1/z'": 0.415, "B/A exponent": 0.16, "nu": 1.0, "nu'": None,
-    "omega": None, "x_min exponent": None, "r_max rot exponent": None,
-    "r_max div exponent": None, "C_rot/C_div": None, "beta/nu": None, "beta": None,
+    "omega": None, "x_min exponent": 0.2, "r_max rot exponent": 0.25,
+    "r_max div exponent": 0.39, "C_rot/C_div": 3.5, "beta/nu": 2.68, "beta": 2.62,
 }
+
+
+def sampled_strain(d):
+    """The strain a committed run directory sampled: pooled blocks
+    (blocks.json, docs/pool_runs.sh) sampled their frames; a run still going
+    (interim.json) only part of its strain."""
+    blocks = os.path.join(d, "blocks.json")
+    interim = os.path.join(d, "interim.json")
+    if os.path.exists(blocks):
+        b = json.load(open(blocks))
+        frames = sum(x["frames"] for x in b["line_blocks"])
+        return round(frames * b["state_point"]["corr_every"], 6)
+    if os.path.exists(interim):
+        return json.load(open(interim))["strain_sampled"]
+    c = json.load(open(os.path.join(d, "run.json")))["config"]
+    return round(c["strain"] - c["transient"], 12)
 
 
 def rows():
@@ -45,18 +82,7 @@ def rows():
         run = json.load(open(os.path.join(d, "run.json")))
         fit = json.load(open(os.path.join(d, "fit-current.json")))
         c = run["config"]
-        # Pooled blocks (blocks.json, docs/pool_runs.sh) sampled their frames;
-        # a run still going (interim.json) only part of its strain.
-        blocks = os.path.join(d, "blocks.json")
-        interim = os.path.join(d, "interim.json")
-        if os.path.exists(blocks):
-            b = json.load(open(blocks))
-            frames = sum(x["frames"] for x in b["line_blocks"])
-            sampled = round(frames * b["state_point"]["corr_every"], 6)
-        elif os.path.exists(interim):
-            sampled = json.load(open(interim))["strain_sampled"]
-        else:
-            sampled = round(c["strain"] - c["transient"], 12)
+        sampled = sampled_strain(d)
         out.append({
             "rate": c["rate"],
             "n": c["n"],
@@ -158,6 +184,78 @@ def exponent(rs, key, name, sign):
     return base
 
 
+def far_ratios():
+    """Per rate, C_rot/C_div at large r of the most sampled run that has a
+    windows.csv: (value, jackknife error, first-block shift, run), the
+    last two None without blocks.json."""
+    best = {}
+    for d in glob.glob(os.path.join(HERE, "data", "chain-65536", "rate-*")):
+        if not os.path.exists(os.path.join(d, "windows.csv")):
+            continue
+        rate = json.load(open(os.path.join(d, "run.json")))["config"]["rate"]
+        strain = sampled_strain(d)
+        if rate not in best or strain > best[rate][0]:
+            best[rate] = (strain, d)
+    out = {}
+    for rate, (_, d) in best.items():
+        blocks = os.path.join(d, "blocks.json")
+        if os.path.exists(blocks):
+            _, value, loo = block_trend.measures(blocks)
+            out[rate] = (value, jam_package().jackknife_error(loo), abs(loo[0] - value),
+                         os.path.basename(d))
+        else:
+            length = box_length(json.load(open(os.path.join(d, "run.json")))["config"])
+            out[rate] = (far_ratio(table_rows(os.path.join(d, "windows.csv")), length),
+                         None, None, os.path.basename(d))
+    return out
+
+
+def old_quantity(name, fit, sign, n, rates, note):
+    """A quantity of reproduction.md's older sections from
+    sweep_runs.power_law's (a, error, chi^2/dof, points)."""
+    a, err, chi2, _ = fit
+    return {"name": name, "value": None if a is None else sign * a, "error": err,
+            "systematic": None, "n": [n], "rates": rates, "paper": PAPER[name],
+            "chi2_per_dof": chi2, "note": note}
+
+
+def older_sections():
+    """The x_min and r_max exponents, beta/nu, beta and nu from the older
+    sections' committed tables (reproduction-65536.csv, collapse-16384.csv)."""
+    chain = sorted((r for r in read_table(os.path.join(HERE, "reproduction-65536.csv"))
+                    if r["phi"] == 0.8433), key=lambda r: -r["rate"])
+    rates = [r["rate"] for r in chain]
+    old = ("the older protocol (N = 65536, 5 strain units a rate, frames every 0.1; "
+           "reproduction.md, 'N = 65536, gammadot 1e-3 -> 5e-6')")
+    out = []
+    for key, name, what in [("x_min_gy", "x_min exponent", "x_min of g_y (grid step 0.5)"),
+                            ("r_max_rot", "r_max rot exponent", "r_max of C_rot (annuli dr = 1)"),
+                            ("r_max_div", "r_max div exponent", "r_max of C_div (annuli dr = 1)")]:
+        ys = [r[key] for r in chain]
+        five = [(x, y) for x, y in zip(rates, ys) if x >= 5e-5]
+        a5 = local_power_law([x for x, _ in five], [y for _, y in five])
+        out.append(old_quantity(
+            name, local_power_law(rates, ys), -1.0, 65536, rates,
+            f"{what} against the rate, equal weights, error from the scatter, from {old}; "
+            f"over the rates of 1/z here (1e-3 .. 5e-5) {-a5[0]:.3f} +- {a5[1]:.3f}"))
+    big = [r["rate"] for r in chain if r["xi"] > 6]
+    out.append(old_quantity(
+        "beta/nu", beta_over_nu(chain), 1.0, 65536, big,
+        f"slope of p/gammadot against the exp1 xi over the rates with xi > 6 (two points, "
+        f"errors of both), from {old}; along phi = 0.85 (N = 16384) the local slopes with "
+        "xi > 6 are 1.8-2.1 (reproduction.md)"))
+    eff = [r for r in read_table(os.path.join(HERE, "collapse-16384.csv"))
+           if r["dphi_eff"] <= collapse.WINDOW]
+    where = (f"the points with phi_J - phi_eff <= {collapse.WINDOW} (phi = 0.85, "
+             "N = 16384, exp1 xi; reproduction.md, 'phi = 0.83 and 0.85'), where xi is cut "
+             "off by the box")
+    for key, name in [("p_over_rate", "beta"), ("xi", "nu")]:
+        out.append(old_quantity(name, collapse.law(eff, key), -1.0, 16384,
+                                [r["rate"] for r in eff],
+                                f"power law against phi_J - phi_eff over {where}"))
+    return out
+
+
 def main():
     rs = rows()
     quantities = [
@@ -165,13 +263,31 @@ def main():
         exponent(rs, "ell", "1/z'", -1.0),
         exponent(rs, "b_over_a", "B/A exponent", 1.0),
     ]
-    for name in ["nu", "nu'", "omega", "x_min exponent", "r_max rot exponent",
-                 "r_max div exponent", "C_rot/C_div", "beta/nu", "beta"]:
-        quantities.append({"name": name, "value": None, "error": None, "systematic": None,
-                           "n": None, "rates": [], "paper": PAPER[name],
-                           "note": "not measured in the N = 65536 chain"})
+    ratios = far_ratios()
     for r in rs:
         del r["_shifted"]
+        v, e, first, run = ratios.get(r["rate"], (None, None, None, None))
+        r.update({"c_rot_over_c_div": v, "c_rot_over_c_div_error": e,
+                  "c_rot_over_c_div_systematic": first, "windows_run": run})
+    low = min((x for x in rs if x["c_rot_over_c_div_error"]), key=lambda x: x["rate"])
+    quantities.append({
+        "name": "C_rot/C_div", "value": low["c_rot_over_c_div"],
+        "error": low["c_rot_over_c_div_error"],
+        "systematic": low["c_rot_over_c_div_systematic"], "n": [low["n"]],
+        "rates": [low["rate"]], "paper": PAPER["C_rot/C_div"],
+        "note": (f"at large r (r >= 0.6 L/2) at the lowest rate with jackknife blocks, "
+                 f"{low['rate']:g} ({low['windows_run']}); systematic: the change with the "
+                 "first block (right after the rate change) left out; it still rises as the "
+                 "rate falls (per rate in 'rates'); the older protocol gives 3.38 and 3.36 "
+                 "at 1e-5 and 5e-6 without errors (reproduction-65536.csv)")})
+    older = {q["name"]: q for q in older_sections()}
+    for name in ["nu", "nu'", "omega", "x_min exponent", "r_max rot exponent",
+                 "r_max div exponent", "beta/nu", "beta"]:
+        quantities.append(older.get(name) or {
+            "name": name, "value": None, "error": None, "systematic": None, "n": None,
+            "rates": [], "paper": PAPER[name],
+            "note": "not measured: the paper's corrections to scaling need a collapse fit "
+                    "with a correction term over several phi, which jam has not done"})
     print(json.dumps({
         "source": "docs/data/chain-65536 (python3 docs/reproduction_json.py)",
         "quantities": quantities,

@@ -15,3 +15,18 @@ def test_reproduction_json_is_the_scripts_output():
                          capture_output=True, text=True, check=True).stdout
     assert json.loads(out) == json.loads((DOCS / "reproduction.json").read_text()), (
         "docs/reproduction.json is stale: python3 docs/reproduction_json.py > docs/reproduction.json")
+
+
+def test_block_trend_tables_are_quoted_in_reproduction_md():
+    """docs/block_trend.py on every committed blocks file prints the two
+    C_rot/C_div tables reproduction.md quotes ("C_rot/C_div at large r, with
+    errors"): a pool regenerated without updating the page fails here."""
+    files = sorted(str(p) for p in (DOCS / "data" / "chain-65536").glob("*/blocks.json"))
+    out = subprocess.run([sys.executable, str(DOCS / "block_trend.py"), *files],
+                         capture_output=True, text=True, check=True).stdout
+    rows = [line for line in out.splitlines()
+            if line.startswith("| rate-")]
+    assert len(rows) >= len(files), out
+    page = (DOCS / "reproduction.md").read_text()
+    missing = [r for r in rows if r not in page]
+    assert not missing, "reproduction.md does not quote block_trend.py's rows:\n" + "\n".join(missing)

@@ -1,0 +1,130 @@
+#!/usr/bin/env python3
+"""C_rot/C_div at large r block by block, to see a slow relaxation after a
+rate change (docs/reproduction.md, "C_rot/C_div at large r"):
+
+    python3 docs/block_trend.py [--refit REFIT] docs/data/chain-65536/rate-1e-3-long60/blocks.json ...
+
+First, for every blocks file (docs/pool_runs.sh's, or a checkpoint.json),
+one markdown row: its rate, its blocks, the measure over all of them with
+its jackknife error, and the measure with the first block left out. Then,
+for every run in every file (its `sources`, in order), one row: the first block's
+value, the mean and standard deviation of the run's other blocks, and the
+first block's distance from that mean in those standard deviations. A
+block's value is its jackknife pseudo-value `n q - (n - 1) q_(i)` (q the
+pooled measure, q_(i) the one without block i: for a smooth measure the
+block's own value to first order), of docs/reproduction.py's measure: the
+mean of C_rot/C_div over the annuli at r >= 0.6 L/2. With --refit REFIT
+(the refit_run example: cargo build --release --example refit_run) a third
+table: every file's fit by the current protocol with all its blocks and
+with the first left out (xi, ell and B/A, and ell's shift in its
+statistical errors). Needs the jam package (jam.jackknife_tables;
+docs/python.md).
+"""
+import json
+import os
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from reproduction import far_ratio  # noqa: E402
+from sweep_runs import jam_package  # noqa: E402
+
+
+def window_rows(w):
+    """jam.jackknife_tables' windows columns as the rows far_ratio reads."""
+    return [{"r": r, "c_rot_over_c_div": c} for r, c in zip(w["r"], w["c_rot_over_c_div"])]
+
+
+def measures(path):
+    """(the blocks file, the pooled measure, its leave-one-block-out values)."""
+    b = json.load(open(path))
+    t = jam_package().jackknife_tables(path)
+    q = far_ratio(window_rows(t["pooled"]["windows"]), b["length"])
+    return b, q, [far_ratio(window_rows(x["windows"]), b["length"]) for x in t["leave_one_out"]]
+
+
+def name(path):
+    return os.path.basename(os.path.dirname(os.path.abspath(path)))
+
+
+def refit(refit_run, path, drop_first):
+    """refit_run's fit of a blocks file, with its first block left out if
+    `drop_first` (written to a temporary blocks file)."""
+    if drop_first:
+        b = json.load(open(path))
+        b["line_blocks"], b["window_blocks"] = b["line_blocks"][1:], b["window_blocks"][1:]
+        b["sources"] = ["the first block left out"] + b["sources"]
+        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+            json.dump(b, f)
+        path = f.name
+    try:
+        out = subprocess.run([refit_run, path], capture_output=True, text=True, check=True)
+    finally:
+        if drop_first:
+            os.unlink(path)
+    return json.loads(out.stdout)
+
+
+def fit_cells(fit):
+    if fit.get("model") != "exp2":
+        return f"{fit.get('model')} | xi {fit['xi']:.3f}"
+    return (f"exp2 | xi {fit['xi']:.2f} ({fit['xi_error']:.2f}), ell {fit['ell']:.2f} "
+            f"({fit['ell_error']:.2f}), B/A {fit['B_over_A']:.4f}")
+
+
+def main(argv):
+    refit_run = None
+    if "--refit" in argv:
+        i = argv.index("--refit")
+        refit_run = argv[i + 1]
+        argv = argv[:i] + argv[i + 2:]
+    paths = argv
+    if not paths:
+        sys.exit(__doc__)
+    files = [(path, *measures(path)) for path in paths]
+    print("| blocks file | rate | blocks | C_rot/C_div at large r (jackknife) | first block left out |")
+    print("|---|---|---|---|---|")
+    for path, b, q, loo in files:
+        err = jam_package().jackknife_error(loo)
+        print(f"| {name(path)} | {b['state_point']['rate']:g} | {len(loo)} | {q:.3f} ({err * 1000:.0f}) "
+              f"| {loo[0]:.3f} |")
+    print()
+    print("| blocks file | run | blocks | first block | the others, mean (sd) | first - mean, in sd |")
+    print("|---|---|---|---|---|---|")
+    for path, b, q, loo in files:
+        n = len(loo)
+        sources, values = b.get("sources", []), [n * q - (n - 1) * x for x in loo]
+        # "RUN: K of M blocks, frames [...]" (BlockSet's sources) gives each run's share.
+        counts = [(m.group(1), int(m.group(2))) for m in
+                  (re.match(r"(\S+): (\d+) of \d+ blocks", s) for s in sources) if m]
+        if sum(k for _, k in counts) != len(values):
+            counts = [(name(path), len(values))]
+        start = 0
+        for run, k in counts:
+            mine = values[start:start + k]
+            start += k
+            if len(mine) < 3:
+                continue
+            rest = mine[1:]
+            mean, sd = statistics.mean(rest), statistics.stdev(rest)
+            print(f"| {name(path)} | {run} | {k} | {mine[0]:.3f} | "
+                  f"{mean:.3f} ({sd:.3f}) | {(mine[0] - mean) / sd:+.1f} |")
+    if refit_run is None:
+        return
+    print()
+    print("| blocks file | all blocks: model, fit | the first left out: model, fit "
+          "| ell's shift, in its errors |")
+    print("|---|---|---|---|")
+    for path, *_ in files:
+        a, b = refit(refit_run, path, False), refit(refit_run, path, True)
+        shift = ""
+        if a.get("ell") and b.get("ell"):
+            shift = f"{(b['ell'] - a['ell']) / a['ell_error']:+.2f}"
+        print(f"| {name(path)} | {fit_cells(a)} | {fit_cells(b)} | {shift} |")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
