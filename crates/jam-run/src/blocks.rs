@@ -122,15 +122,27 @@ impl BlockSet {
 
     /// The blocks at `path`: a run directory (its `checkpoint.json`, with
     /// `filter`) or a blocks file that [`save`](Self::save) wrote (all its
-    /// blocks). Errors: an unreadable file, a file of another format, no
-    /// filled block.
+    /// blocks). Errors: an unreadable file, a file of another format or
+    /// one of blocks without a format (docs/extract_blocks.py's older kind,
+    /// which has no state point to check a pool against), no filled block.
     pub fn load(path: &Path, filter: BlockFilter) -> Result<Self, RunError> {
         let name = path.display().to_string();
         let set = if path.is_dir() {
             let ck = Checkpoint::load(&path.join("checkpoint.json"))?;
             Self::of_checkpoint(&ck, &name, filter)?
         } else {
-            let set: Self = read_json(path)?;
+            let value: serde_json::Value = read_json(path)?;
+            if value.get("format").is_none() && value.get("line_blocks").is_some() {
+                // docs/extract_blocks.py's files: blocks without a state
+                // point, which nothing could check a pool against.
+                return Err(RunError::Failed(format!(
+                    "{name} holds blocks without a format or a state point (an older \
+                     kind, docs/extract_blocks.py's): jam.jackknife_tables reads it; \
+                     a BlockSet needs a file that docs/pool_runs.sh or save wrote"
+                )));
+            }
+            let set: Self = serde_json::from_value(value)
+                .map_err(|e| RunError::Failed(format!("{name} is not a valid jam file: {e}")))?;
             if set.format != BLOCKS_FORMAT {
                 return Err(RunError::Failed(format!(
                     "{name} is a blocks file of format {:?}; this build reads {BLOCKS_FORMAT:?}",

@@ -274,6 +274,19 @@ fn other_state_points_unequal_blocks_and_foreign_files_are_refused() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("foreign.json") && e.contains("format"), "{e}");
+    // Blocks without a format or a state point (docs/extract_blocks.py's).
+    let mut older = serde_json::to_value(&before).unwrap();
+    for key in ["format", "state_point", "length", "sources"] {
+        older.as_object_mut().unwrap().remove(key);
+    }
+    fs::write(&foreign, older.to_string()).unwrap();
+    let e = BlockSet::load(&foreign, BlockFilter::Full)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("without a format") && e.contains("jackknife_tables"),
+        "{e}"
+    );
     let mut wrong = serde_json::to_value(&before).unwrap();
     wrong["format"] = "jam-blocks-0".into();
     fs::write(&foreign, wrong.to_string()).unwrap();
