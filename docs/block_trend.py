@@ -22,13 +22,11 @@ docs/python.md).
 """
 import json
 import os
-import re
 import statistics
-import subprocess
 import sys
-import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from pool_growth import refit_blocks, run_counts  # noqa: E402
 from reproduction import far_ratio  # noqa: E402
 from sweep_runs import jam_package  # noqa: E402
 
@@ -48,24 +46,6 @@ def measures(path):
 
 def name(path):
     return os.path.basename(os.path.dirname(os.path.abspath(path)))
-
-
-def refit(refit_run, path, drop_first):
-    """refit_run's fit of a blocks file, with its first block left out if
-    `drop_first` (written to a temporary blocks file)."""
-    if drop_first:
-        b = json.load(open(path))
-        b["line_blocks"], b["window_blocks"] = b["line_blocks"][1:], b["window_blocks"][1:]
-        b["sources"] = ["the first block left out"] + b["sources"]
-        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
-            json.dump(b, f)
-        path = f.name
-    try:
-        out = subprocess.run([refit_run, path], capture_output=True, text=True, check=True)
-    finally:
-        if drop_first:
-            os.unlink(path)
-    return json.loads(out.stdout)
 
 
 def fit_cells(fit):
@@ -96,12 +76,8 @@ def main(argv):
     print("|---|---|---|---|---|---|")
     for path, b, q, loo in files:
         n = len(loo)
-        sources, values = b.get("sources", []), [n * q - (n - 1) * x for x in loo]
-        # "RUN: K of M blocks, frames [...]" (BlockSet's sources) gives each run's share.
-        counts = [(m.group(1), int(m.group(2))) for m in
-                  (re.match(r"(\S+): (\d+) of \d+ blocks", s) for s in sources) if m]
-        if sum(k for _, k in counts) != len(values):
-            counts = [(name(path), len(values))]
+        values = [n * q - (n - 1) * x for x in loo]
+        counts = run_counts(b) or [(name(path), len(values))]
         start = 0
         for run, k in counts:
             mine = values[start:start + k]
@@ -118,8 +94,10 @@ def main(argv):
     print("| blocks file | all blocks: model, fit | the first left out: model, fit "
           "| ell's shift, in its errors |")
     print("|---|---|---|---|")
-    for path, *_ in files:
-        a, b = refit(refit_run, path, False), refit(refit_run, path, True)
+    for path, pool, _, loo in files:
+        n = len(loo)
+        a = refit_blocks(refit_run, pool, 0, n, pool["sources"])
+        b = refit_blocks(refit_run, pool, 1, n, ["the first block left out"] + pool["sources"])
         shift = ""
         if a.get("ell") and b.get("ell"):
             shift = f"{(b['ell'] - a['ell']) / a['ell_error']:+.2f}"

@@ -26,36 +26,52 @@ def fmt(v, e, s, digits):
     return f"{v:.{digits}f} ({err(e)}) ({err(s)})"
 
 
+def run_counts(pool):
+    """(run, blocks it gave) for every source line of a blocks file
+    (BlockSet's "RUN: K of M blocks, frames [...]"), in the file's order;
+    None where the lines do not name every block the file holds."""
+    found = [re.match(r"(\S+): (\d+) of \d+ blocks", s) for s in pool.get("sources", [])]
+    counts = [(m.group(1), int(m.group(2))) for m in found if m]
+    return counts if sum(k for _, k in counts) == len(pool["line_blocks"]) else None
+
+
+def refit_blocks(refit, pool, lo, hi, sources):
+    """refit_run's fit (a dict) of blocks lo..hi of the blocks file `pool`
+    (a dict), written with `sources` to a temporary blocks file."""
+    part = dict(pool, sources=sources, line_blocks=pool["line_blocks"][lo:hi],
+                window_blocks=pool["window_blocks"][lo:hi] if pool["window_blocks"] else [])
+    with tempfile.TemporaryDirectory() as tmp:
+        f = os.path.join(tmp, "blocks.json")
+        json.dump(part, open(f, "w"))
+        r = subprocess.run([refit, f], capture_output=True, text=True, check=True)
+    return json.loads(r.stdout)
+
+
 def main(argv):
     if len(argv) != 3:
         raise SystemExit(__doc__)
     refit, path = argv[1], argv[2]
     pool = json.load(open(path))
-    counts = [int(re.search(r": (\d+) of \d+ blocks", s).group(1)) for s in pool["sources"]]
-    if sum(counts) != len(pool["line_blocks"]):
-        raise SystemExit(f"{path}: its sources name {sum(counts)} blocks, it holds {len(pool['line_blocks'])}")
+    runs = run_counts(pool)
+    if runs is None:
+        raise SystemExit(f"{path}: its sources do not name the {len(pool['line_blocks'])} blocks it holds")
+    counts = [k for _, k in runs]
     every = pool["state_point"]["corr_every"]
     print("| runs | sampled strain | blocks | model (start) | xi (stat) (sys) | ell (stat) (sys) | ell, relative (quadrature) |")
     print("|---|---|---|---|---|---|---|")
-    with tempfile.TemporaryDirectory() as tmp:
-        for k in range(1, len(counts) + 1):
-            n = sum(counts[:k])
-            part = dict(pool, sources=pool["sources"][:k], line_blocks=pool["line_blocks"][:n],
-                        window_blocks=pool["window_blocks"][:n] if pool["window_blocks"] else [])
-            f = os.path.join(tmp, f"blocks-{k}.json")
-            json.dump(part, open(f, "w"))
-            r = subprocess.run([refit, f], capture_output=True, text=True, check=True)
-            fit = json.loads(r.stdout)
-            frames = sum(b["frames"] for b in part["line_blocks"])
-            names = ", ".join(s.split(":")[0] for s in pool["sources"][:k])
-            start = f" from {fit['range'][0]:.2f}" if fit.get("range") and fit.get("model") == "exp2" else ""
-            ell, e, s = fit.get("ell"), fit.get("ell_error"), fit.get("ell_systematic")
-            rel = "—"
-            if ell is not None and e is not None:
-                rel = f"{100 * (e ** 2 + (s or 0) ** 2) ** 0.5 / ell:.0f} %"
-            print(f"| {names} | {frames * every:.4g} | {n} | {fit.get('model')}{start} | "
-                  f"{fmt(fit.get('xi'), fit.get('xi_error'), fit.get('xi_systematic'), 2)} | "
-                  f"{fmt(ell, e, s, 1)} | {rel} |")
+    for k in range(1, len(counts) + 1):
+        n = sum(counts[:k])
+        fit = refit_blocks(refit, pool, 0, n, pool["sources"][:k])
+        frames = sum(b["frames"] for b in pool["line_blocks"][:n])
+        names = ", ".join(run for run, _ in runs[:k])
+        start = f" from {fit['range'][0]:.2f}" if fit.get("range") and fit.get("model") == "exp2" else ""
+        ell, e, s = fit.get("ell"), fit.get("ell_error"), fit.get("ell_systematic")
+        rel = "—"
+        if ell is not None and e is not None:
+            rel = f"{100 * (e ** 2 + (s or 0) ** 2) ** 0.5 / ell:.0f} %"
+        print(f"| {names} | {frames * every:.4g} | {n} | {fit.get('model')}{start} | "
+              f"{fmt(fit.get('xi'), fit.get('xi_error'), fit.get('xi_systematic'), 2)} | "
+              f"{fmt(ell, e, s, 1)} | {rel} |")
 
 
 if __name__ == "__main__":
