@@ -273,7 +273,10 @@ fn other_state_points_unequal_blocks_and_foreign_files_are_refused() {
     let e = BlockSet::load(&foreign, BlockFilter::Full)
         .unwrap_err()
         .to_string();
-    assert!(e.contains("foreign.json") && e.contains("format"), "{e}");
+    assert!(
+        e.contains("foreign.json") && e.contains("not a valid jam file") && e.contains("format"),
+        "{e}"
+    );
     // Blocks without a format or a state point (docs/extract_blocks.py's).
     let mut older = serde_json::to_value(&before).unwrap();
     for key in ["format", "state_point", "length", "sources"] {
