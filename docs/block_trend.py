@@ -13,7 +13,8 @@ first block's distance from that mean in those standard deviations. A
 block's value is its jackknife pseudo-value `n q - (n - 1) q_(i)` (q the
 pooled measure, q_(i) the one without block i: for a smooth measure the
 block's own value to first order), of docs/reproduction.py's measure: the
-mean of C_rot/C_div over the annuli at r >= 0.6 L/2. With --refit REFIT
+mean of C_rot/C_div over the annuli at r >= 0.6 L/2, and beside it the
+same distance for the mean of g(x) over three ranges of x (G_BANDS). With --refit REFIT
 (the refit_run example: cargo build --release --example refit_run) a third
 table: every file's fit by the current protocol with all its blocks and
 with the first left out (xi, ell and B/A, and ell's shift in its
@@ -37,11 +38,44 @@ def window_rows(w):
 
 
 def measures(path):
-    """(the blocks file, the pooled measure, its leave-one-block-out values)."""
-    b = json.load(open(path))
-    t = jam_package().jackknife_tables(path)
-    q = far_ratio(window_rows(t["pooled"]["windows"]), b["length"])
-    return b, q, [far_ratio(window_rows(x["windows"]), b["length"]) for x in t["leave_one_out"]]
+    """(the blocks file, the pooled C_rot/C_div at large r, its
+    leave-one-block-out values)."""
+    return far_measures(*tables(path))
+
+
+def far_measures(b, t):
+    """measures() of a blocks file `b` and its jackknife tables `t`."""
+    far = lambda tab: far_ratio(window_rows(tab["windows"]), b["length"])  # noqa: E731
+    return b, far(t["pooled"]), [far(x) for x in t["leave_one_out"]]
+
+
+def tables(path):
+    """(the blocks file, jam.jackknife_tables of it)."""
+    return json.load(open(path)), jam_package().jackknife_tables(path)
+
+
+G_BANDS = [(2, 4), (6, 12), (12, 30)]
+"""The x ranges of g(x) (small diameters) whose means are followed block by
+block beside C_rot/C_div: the first shells, the xi decay, the negative tail."""
+
+
+def g_band(corr, lo, hi):
+    """The mean of g(x) over lo <= x <= hi of a corr table (its columns)."""
+    v = [g for x, g in zip(corr["x"], corr["g"]) if lo <= x <= hi]
+    return sum(v) / len(v)
+
+
+def pseudo_values(q, loo):
+    """The blocks' jackknife pseudo-values n q - (n - 1) q_(i)."""
+    n = len(loo)
+    return [n * q - (n - 1) * x for x in loo]
+
+
+def first_offset(values):
+    """(first, mean of the others, their sd, (first - mean) / sd)."""
+    rest = values[1:]
+    mean, sd = statistics.mean(rest), statistics.stdev(rest)
+    return values[0], mean, sd, (values[0] - mean) / sd
 
 
 def name(path):
@@ -64,7 +98,8 @@ def main(argv):
     paths = argv
     if not paths:
         sys.exit(__doc__)
-    files = [(path, *measures(path)) for path in paths]
+    loaded = [(path, tables(path)) for path in paths]
+    files = [(path, *far_measures(b, t)) for path, (b, t) in loaded]
     print("| blocks file | rate | blocks | C_rot/C_div at large r (jackknife) | first block left out |")
     print("|---|---|---|---|---|")
     for path, b, q, loo in files:
@@ -72,22 +107,25 @@ def main(argv):
         print(f"| {name(path)} | {b['state_point']['rate']:g} | {len(loo)} | {q:.3f} ({err * 1000:.0f}) "
               f"| {loo[0]:.3f} |")
     print()
-    print("| blocks file | run | blocks | first block | the others, mean (sd) | first - mean, in sd |")
-    print("|---|---|---|---|---|---|")
-    for path, b, q, loo in files:
-        n = len(loo)
-        values = [n * q - (n - 1) * x for x in loo]
-        counts = run_counts(b) or [(name(path), len(values))]
+    bands = ", ".join(f"{lo}-{hi}" for lo, hi in G_BANDS)
+    print("| blocks file | run | blocks | first block | the others, mean (sd) | first - mean, in sd "
+          f"| g(x) on x = {bands}: first - mean, in sd |")
+    print("|---|---|---|---|---|---|---|")
+    for (path, b, q, loo), (_, (_, t)) in zip(files, loaded):
+        values = pseudo_values(q, loo)
+        g_values = [pseudo_values(g_band(t["pooled"]["corr"], lo, hi),
+                                  [g_band(x["corr"], lo, hi) for x in t["leave_one_out"]])
+                    for lo, hi in G_BANDS]
         start = 0
-        for run, k in counts:
-            mine = values[start:start + k]
+        for run, k in run_counts(b) or [(name(path), len(values))]:
+            mine = slice(start, start + k)
             start += k
-            if len(mine) < 3:
+            if k < 3:
                 continue
-            rest = mine[1:]
-            mean, sd = statistics.mean(rest), statistics.stdev(rest)
-            print(f"| {name(path)} | {run} | {k} | {mine[0]:.3f} | "
-                  f"{mean:.3f} ({sd:.3f}) | {(mine[0] - mean) / sd:+.1f} |")
+            first, mean, sd, off = first_offset(values[mine])
+            g_off = ", ".join(f"{first_offset(g[mine])[3]:+.1f}" for g in g_values)
+            print(f"| {name(path)} | {run} | {k} | {first:.3f} | {mean:.3f} ({sd:.3f}) | {off:+.1f} "
+                  f"| {g_off} |")
     if refit_run is None:
         return
     print()
