@@ -219,9 +219,10 @@ def old_quantity(name, fit, sign, n, rates, note):
             "chi2_per_dof": chi2, "note": note}
 
 
-def older_sections():
+def older_sections(z_rates):
     """The x_min and r_max exponents, beta/nu, beta and nu from the older
-    sections' committed tables (reproduction-65536.csv, collapse-16384.csv)."""
+    sections' committed tables (reproduction-65536.csv, collapse-16384.csv);
+    the exponents also over `z_rates`, the rates of the exp2 1/z."""
     chain = sorted((r for r in read_table(os.path.join(HERE, "reproduction-65536.csv"))
                     if r["phi"] == 0.8433), key=lambda r: -r["rate"])
     rates = [r["rate"] for r in chain]
@@ -232,20 +233,27 @@ def older_sections():
                             ("r_max_rot", "r_max rot exponent", "r_max of C_rot (annuli dr = 1)"),
                             ("r_max_div", "r_max div exponent", "r_max of C_div (annuli dr = 1)")]:
         ys = [r[key] for r in chain]
-        five = [(x, y) for x, y in zip(rates, ys) if x >= 5e-5]
+        five = [(x, y) for x, y in zip(rates, ys) if min(z_rates) <= x <= max(z_rates)]
         a5 = local_power_law([x for x, _ in five], [y for _, y in five])
         out.append(old_quantity(
             name, local_power_law(rates, ys), -1.0, 65536, rates,
             f"{what} against the rate, equal weights, error from the scatter, from {old}; "
-            f"over the rates of 1/z here (1e-3 .. 5e-5) {-a5[0]:.3f} +- {a5[1]:.3f}"))
+            f"over the rates of 1/z here ({max(z_rates):g} .. {min(z_rates):g}) "
+            f"{-a5[0]:.3f} +- {a5[1]:.3f}"))
     big = [r["rate"] for r in chain if r["xi"] > 6]
+    table = read_table(os.path.join(HERE, "collapse-16384.csv"))
+    above = sorted((r for r in table if r["phi"] == 0.85), key=lambda r: -r["rate"])
+    slopes = ", ".join(
+        f"{local_power_law([a['xi'], b['xi']], [a['p_over_rate'], b['p_over_rate']])[0]:.2f} "
+        f"({a['rate']:g} -> {b['rate']:g})"
+        for a, b in zip(above, above[1:]) if max(a["xi"], b["xi"]) > 6)
     out.append(old_quantity(
         "beta/nu", beta_over_nu(chain), 1.0, 65536, big,
         f"slope of p/gammadot against the exp1 xi over the rates with xi > 6 (two points, "
-        f"errors of both), from {old}; along phi = 0.85 (N = 16384) the local slopes with "
-        "xi > 6 are 1.8-2.1 (reproduction.md)"))
-    eff = [r for r in read_table(os.path.join(HERE, "collapse-16384.csv"))
-           if r["dphi_eff"] <= collapse.WINDOW]
+        f"errors of both), from {old}; along phi = 0.85 (N = 16384, collapse-16384.csv) "
+        f"the local slopes with xi > 6 at one end are {slopes} (the last where the box "
+        "cuts xi off)"))
+    eff = [r for r in table if r["dphi_eff"] <= collapse.WINDOW]
     where = (f"the points with phi_J - phi_eff <= {collapse.WINDOW} (phi = 0.85, "
              "N = 16384, exp1 xi; reproduction.md, 'phi = 0.83 and 0.85'), where xi is cut "
              "off by the box")
@@ -270,6 +278,11 @@ def main():
         r.update({"c_rot_over_c_div": v, "c_rot_over_c_div_error": e,
                   "c_rot_over_c_div_systematic": first, "windows_run": run})
     low = min((x for x in rs if x["c_rot_over_c_div_error"]), key=lambda x: x["rate"])
+    older_chain = ", ".join(
+        f"{r['rot_over_div_far']:.2f} at {r['rate']:g}"
+        for r in sorted(read_table(os.path.join(HERE, "reproduction-65536.csv")),
+                        key=lambda r: -r["rate"])
+        if r["phi"] == 0.8433 and r["rate"] < low["rate"])
     quantities.append({
         "name": "C_rot/C_div", "value": low["c_rot_over_c_div"],
         "error": low["c_rot_over_c_div_error"],
@@ -278,9 +291,9 @@ def main():
         "note": (f"at large r (r >= 0.6 L/2) at the lowest rate with jackknife blocks, "
                  f"{low['rate']:g} ({low['windows_run']}); systematic: the change with the "
                  "first block (right after the rate change) left out; it still rises as the "
-                 "rate falls (per rate in 'rates'); the older protocol gives 3.38 and 3.36 "
-                 "at 1e-5 and 5e-6 without errors (reproduction-65536.csv)")})
-    older = {q["name"]: q for q in older_sections()}
+                 f"rate falls (per rate in 'rates'); below it the older protocol gives "
+                 f"{older_chain}, without errors (reproduction-65536.csv)")})
+    older = {q["name"]: q for q in older_sections(quantities[0]["rates"])}
     for name in ["nu", "nu'", "omega", "x_min exponent", "r_max rot exponent",
                  "r_max div exponent", "beta/nu", "beta"]:
         quantities.append(older.get(name) or {
