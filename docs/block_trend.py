@@ -2,12 +2,12 @@
 """C_rot/C_div at large r block by block, to see a slow relaxation after a
 rate change (docs/reproduction.md, "C_rot/C_div at large r"):
 
-    python3 docs/block_trend.py [--refit REFIT] docs/data/chain-65536/rate-1e-3-long60/blocks.json ...
+    python3 docs/block_trend.py [--refit REFIT] docs/data/chain-65536/rate-1e-3-long60 ...
 
-First, for every blocks file (docs/pool_runs.sh's, or a checkpoint.json),
-one markdown row: its rate, its blocks, the measure over all of them with
+First, for every pool (a directory of docs/pool_runs.sh's blocks files, or
+one blocks file), one markdown row: its rate, its blocks, the measure over all of them with
 its jackknife error, and the measure with the first block left out. Then,
-for every run in every file (its `sources`, in order), one row: the first block's
+for every run in every pool (its `sources`, in order), one row: the first block's
 value, the mean and standard deviation of the run's other blocks, and the
 first block's distance from that mean in those standard deviations. A
 block's value is its jackknife pseudo-value `n q - (n - 1) q_(i)` (q the
@@ -16,18 +16,17 @@ block's own value to first order), of docs/reproduction.py's measure: the
 mean of C_rot/C_div over the annuli at r >= 0.6 L/2, and beside it the
 same distance for the mean of g(x) over three ranges of x (G_BANDS). With --refit REFIT
 (the refit_run example: cargo build --release --example refit_run) a third
-table: every file's fit by the current protocol with all its blocks and
+table: every pool's fit by the current protocol with all its blocks and
 with the first left out (xi, ell and B/A, and ell's shift in its
 statistical errors). Needs the jam package (jam.jackknife_tables;
 docs/python.md).
 """
-import json
 import os
 import statistics
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from pool_growth import refit_blocks, run_counts  # noqa: E402
+from pool_growth import read_pool, refit_blocks, run_counts  # noqa: E402
 from reproduction import far_ratio  # noqa: E402
 from sweep_runs import jam_package  # noqa: E402
 
@@ -50,8 +49,8 @@ def far_measures(b, t):
 
 
 def tables(path):
-    """(the blocks file, jam.jackknife_tables of it)."""
-    return json.load(open(path)), jam_package().jackknife_tables(path)
+    """(the pool's blocks as one dict, jam.jackknife_tables of it)."""
+    return read_pool(path), jam_package().jackknife_tables(path)
 
 
 G_BANDS = [(2, 4), (6, 12), (12, 30)]
@@ -79,7 +78,9 @@ def first_offset(values):
 
 
 def name(path):
-    return os.path.basename(os.path.dirname(os.path.abspath(path)))
+    """A pool's name: its directory's."""
+    path = os.path.abspath(path)
+    return os.path.basename(path if os.path.isdir(path) else os.path.dirname(path))
 
 
 def fit_cells(fit):
@@ -100,7 +101,7 @@ def main(argv):
         sys.exit(__doc__)
     loaded = [(path, tables(path)) for path in paths]
     files = [(path, *far_measures(b, t)) for path, (b, t) in loaded]
-    print("| blocks file | rate | blocks | C_rot/C_div at large r (jackknife) | first block left out |")
+    print("| pool | rate | blocks | C_rot/C_div at large r (jackknife) | first block left out |")
     print("|---|---|---|---|---|")
     for path, b, q, loo in files:
         err = jam_package().jackknife_error(loo)
@@ -108,7 +109,7 @@ def main(argv):
               f"| {loo[0]:.3f} |")
     print()
     bands = ", ".join(f"{lo}-{hi}" for lo, hi in G_BANDS)
-    print("| blocks file | run | blocks | first block | the others, mean (sd) | first - mean, in sd "
+    print("| pool | run | blocks | first block | the others, mean (sd) | first - mean, in sd "
           f"| g(x) on x = {bands}: first - mean, in sd |")
     print("|---|---|---|---|---|---|---|")
     for (path, b, q, loo), (_, (_, t)) in zip(files, loaded):
@@ -129,7 +130,7 @@ def main(argv):
     if refit_run is None:
         return
     print()
-    print("| blocks file | all blocks: model, fit | the first left out: model, fit "
+    print("| pool | all blocks: model, fit | the first left out: model, fit "
           "| ell's shift, in its errors |")
     print("|---|---|---|---|")
     for path, pool, _, loo in files:

@@ -1,16 +1,18 @@
 #!/usr/bin/env python3
 """How a pooled measurement grows with its runs: the fit of the first k runs
-of a pooled blocks file (docs/pool_runs.sh's blocks.json), for k = 1 … all,
-as a markdown table (docs/reproduction.md, "What limits ell"):
+of a pool (docs/pool_runs.sh's directory of blocks files, or one blocks
+file), for k = 1 … all, as a markdown table (docs/reproduction.md, "What
+limits ell"):
 
     cargo build --release --example refit_run
-    python3 docs/pool_growth.py target/release/examples/refit_run docs/data/chain-65536/rate-5e-5-pooled/blocks.json
+    python3 docs/pool_growth.py target/release/examples/refit_run docs/data/chain-65536/rate-5e-5-pooled
 
-The runs are taken in the file's order (its `sources`, one line per run,
-each naming how many blocks it gave); each prefix is written to a temporary
-blocks file and refitted by refit_run with the current protocol (jackknife
-errors over its blocks, the ±50 % start systematic).
+The runs are taken in the pool's order (its files' `sources`, one line per
+run, each naming how many blocks it gave); each prefix is written to a
+temporary blocks file and refitted by refit_run with the current protocol
+(jackknife errors over its blocks, the ±50 % start systematic).
 """
+import glob
 import json
 import os
 import re
@@ -24,6 +26,41 @@ def fmt(v, e, s, digits):
         return "—"
     err = lambda x: "—" if x is None else f"{x:.{digits}f}"
     return f"{v:.{digits}f} ({err(e)}) ({err(s)})"
+
+
+def pool_files(path):
+    """The blocks files of `path` in the order jam_run's BlockSet::load
+    pools them: a file itself; a directory's blocks.json, or else its
+    blocks-*.json in name order (docs/cluster.md, "Blocks files")."""
+    if os.path.isfile(path):
+        return [path]
+    if os.path.isfile(os.path.join(path, "blocks.json")):
+        return [os.path.join(path, "blocks.json")]
+    files = sorted(glob.glob(os.path.join(path, "blocks-*.json")))
+    if not files:
+        raise SystemExit(f"{path}: no blocks.json or blocks-*.json")
+    return files
+
+
+def is_pool(path):
+    """Whether directory `path` holds blocks files (a pool of docs/pool_runs.sh)."""
+    return os.path.isfile(os.path.join(path, "blocks.json")) or bool(
+        glob.glob(os.path.join(path, "blocks-*.json")))
+
+
+def read_pool(path):
+    """The blocks of `path` (a blocks file or a pool directory) as one
+    blocks file's dict: its files' sources and blocks in order, as
+    BlockSet::pool joins them (window blocks only where every file has
+    them). The state point is the first file's; refit_run checks that the
+    others share it whenever it refits the pool."""
+    parts = [json.load(open(f)) for f in pool_files(path)]
+    pool = dict(parts[0])
+    pool["sources"] = [s for p in parts for s in p.get("sources", [])]
+    pool["line_blocks"] = [b for p in parts for b in p["line_blocks"]]
+    pool["window_blocks"] = ([b for p in parts for b in p["window_blocks"]]
+                             if all(p.get("window_blocks") for p in parts) else [])
+    return pool
 
 
 def run_counts(pool):
@@ -51,13 +88,13 @@ def main(argv):
     if len(argv) != 3:
         raise SystemExit(__doc__)
     refit, path = argv[1], argv[2]
-    pool = json.load(open(path))
+    pool = read_pool(path)
     runs = run_counts(pool)
     if runs is None:
         raise SystemExit(f"{path}: its sources do not name the {len(pool['line_blocks'])} blocks it holds")
     counts = [k for _, k in runs]
     every = pool["state_point"]["corr_every"]
-    print("| runs | sampled strain | blocks | model (start) | xi (stat) (sys) | ell (stat) (sys) | ell, relative (quadrature) |")
+    print(f"| runs of {os.path.basename(os.path.abspath(path))} | sampled strain | blocks | model (start) | xi (stat) (sys) | ell (stat) (sys) | ell, relative (quadrature) |")
     print("|---|---|---|---|---|---|---|")
     for k in range(1, len(counts) + 1):
         n = sum(counts[:k])

@@ -7,10 +7,14 @@
 #     cd RUNS && bash REPO/docs/pool_runs.sh NAME INPUT...
 #
 # An INPUT is a run directory (finished or still going: its complete blocks)
-# or a blocks file written before (docs/data/chain-65536/*/blocks.json), so
-# that runs of later sessions pool with those whose checkpoints are gone.
-# Writes corr.csv, windows.csv, blocks.json (the blocks used, with their
-# state point and sources), fit-current.json (the fit by the current
+# or a blocks file written before (a committed blocks-NN-RUN.json, or a
+# blocks.json), so that runs of later sessions pool with those whose
+# checkpoints are gone. Each INPUT's blocks go to their own file,
+# blocks-NN-RUN.json (NN its place among the INPUTs, RUN its name): adding a
+# run to a pool adds a file, and the files of the runs given before come out
+# byte for byte as they were. The pool is those files in name order
+# (jam_run::blocks::BlockSet::load of the directory); from them the script
+# writes corr.csv, windows.csv, fit-current.json (the fit by the current
 # protocol, errors from the jackknife over every block), run.json (the first
 # run directory's, for N and the rate) and, with several inputs,
 # run-DIR.json and (for a finished run) summary-DIR.json for every run
@@ -22,8 +26,27 @@ if [ $# -lt 2 ]; then echo "usage: pool_runs.sh NAME INPUT..." >&2; exit 2; fi
 name=$1; shift
 out=$REPO/docs/data/chain-65536/$name
 mkdir -p "$out"
-"$REFIT" "$@" --full-blocks --corr "$out/corr.csv" --windows "$out/windows.csv" \
-    --save-blocks "$out/blocks.json" > "$out/fit-current.json"
+# The blocks files are made apart first: an INPUT may be one of the files
+# this replaces.
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+i=0
+for input in "$@"; do
+    i=$((i + 1))
+    if [ -d "$input" ]; then
+        run=$(basename "$input")
+    elif [ "$(basename "$input")" = blocks.json ]; then
+        run=$(basename "$(dirname "$input")")
+    else
+        run=$(basename "$input" .json)
+        run=${run#blocks-[0-9][0-9]-}
+    fi
+    "$REFIT" "$input" --full-blocks --save-blocks "$tmp/$(printf 'blocks-%02d-%s.json' "$i" "$run")" \
+        > /dev/null 2> "$tmp/log" || { cat "$tmp/log" >&2; exit 1; }
+done
+rm -f "$out"/blocks.json "$out"/blocks-[0-9][0-9]-*.json
+mv "$tmp"/blocks-*.json "$out"/
+"$REFIT" "$out" --corr "$out/corr.csv" --windows "$out/windows.csv" > "$out/fit-current.json"
 first=""
 for input in "$@"; do
     if [ -d "$input" ]; then

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """docs/reproduction.json from the committed tables of the N = 65536 chain
 (docs/data/chain-65536/rate-*/: run.json for N and the sampled strain,
-blocks.json for pooled runs (docs/pool_runs.sh), interim.json for a run
+blocks files for pooled runs (docs/pool_runs.sh), interim.json for a run
 still going, fit-current.json for the fit by the
 current protocol, docs/analysis.md "The fit range and its systematic
 error"; per rate the run with the most sampled strain):
@@ -22,8 +22,8 @@ quantity's note says so).
 
 Per rate also C_rot/C_div at large r (the mean over the annuli at
 r >= 0.6 L/2, docs/reproduction.py's measure) of the most sampled run with
-a windows.csv, with the jackknife error over its blocks where it has
-blocks.json, and as its systematic the change when the first block (the
+a windows.csv, with the jackknife error over its blocks where it is a
+pool, and as its systematic the change when the first block (the
 strain right after a rate change) is left out.
 
 The quantities this chain does not measure come from the older
@@ -50,6 +50,7 @@ from sweep_runs import box_length, read_table  # noqa: E402
 from reproduction import beta_over_nu, far_ratio  # noqa: E402
 from reproduction import rows as table_rows  # noqa: E402
 import block_trend  # noqa: E402
+from pool_growth import is_pool, read_pool  # noqa: E402
 import collapse  # noqa: E402
 # The paper's values, for the reader (name as the paper writes it; the
 # values reproduction.md quotes beside ours).
@@ -62,12 +63,11 @@ PAPER = {
 
 def sampled_strain(d):
     """The strain a committed run directory sampled: pooled blocks
-    (blocks.json, docs/pool_runs.sh) sampled their frames; a run still going
-    (interim.json) only part of its strain."""
-    blocks = os.path.join(d, "blocks.json")
+    (docs/pool_runs.sh's blocks files) sampled their frames; a run still
+    going (interim.json) only part of its strain."""
     interim = os.path.join(d, "interim.json")
-    if os.path.exists(blocks):
-        b = json.load(open(blocks))
+    if is_pool(d):
+        b = read_pool(d)
         frames = sum(x["frames"] for x in b["line_blocks"])
         return round(frames * b["state_point"]["corr_every"], 6)
     if os.path.exists(interim):
@@ -187,7 +187,7 @@ def exponent(rs, key, name, sign):
 def far_ratios():
     """Per rate, C_rot/C_div at large r of the most sampled run that has a
     windows.csv: (value, jackknife error, first-block shift, run), the
-    last two None without blocks.json."""
+    last two None where it is not a pool of blocks."""
     best = {}
     for d in glob.glob(os.path.join(HERE, "data", "chain-65536", "rate-*")):
         if not os.path.exists(os.path.join(d, "windows.csv")):
@@ -198,9 +198,8 @@ def far_ratios():
             best[rate] = (strain, d)
     out = {}
     for rate, (_, d) in best.items():
-        blocks = os.path.join(d, "blocks.json")
-        if os.path.exists(blocks):
-            _, value, loo = block_trend.measures(blocks)
+        if is_pool(d):
+            _, value, loo = block_trend.measures(d)
             out[rate] = (value, jam_package().jackknife_error(loo), abs(loo[0] - value),
                          os.path.basename(d))
         else:

@@ -2,13 +2,14 @@
 """How the exp2 results of a run depend on the start rule's multiple of xi
 (docs/analysis.md, "The fit range and its systematic error").
 
-    python3 docs/start_rule.py REFIT RUN_DIR|BLOCKS_FILE... > docs/data/start-rule-65536.csv
+    python3 docs/start_rule.py REFIT RUN_DIR|POOL_DIR|BLOCKS_FILE... > docs/data/start-rule-65536.csv
 
 REFIT is the refit_run example (`cargo build --release --example refit_run`,
 target/release/examples/refit_run). For every run directory (with its
 checkpoint.json; a run still going is refitted from its complete blocks,
-`--full-blocks`) or blocks file (docs/pool_runs.sh's blocks.json: all its
-blocks, the row named after its directory) and every factor c in C below, it refits g(x) with the
+`--full-blocks`), pool directory (docs/pool_runs.sh's: all the blocks of
+its blocks files, the row named after it) or blocks file (all its blocks,
+the row named after its directory) and every factor c in C below, it refits g(x) with the
 start rule `c xi <= x_s` (jackknife errors, the ±50 % start systematic)
 and writes one CSV row.
 """

@@ -6,8 +6,9 @@
 //!
 //!     cargo run --release --example refit_run -- INPUT [INPUT...] [--full-blocks] [--corr FILE] [--windows FILE] [--save-blocks FILE] [--xi-multiple C]
 //!
-//! An INPUT is a run directory (its `checkpoint.json` is read) or a blocks
-//! file that `--save-blocks` wrote.
+//! An INPUT is a run directory (its `checkpoint.json` is read), a blocks
+//! file that `--save-blocks` wrote, or a pool directory of such files
+//! (`blocks-*.json`, pooled in name order: docs/pool_runs.sh's).
 //!
 //! A run still going has filled only its first jackknife blocks (they are
 //! fixed fractions of the whole run's frames): blocks without frames are left

@@ -1,5 +1,6 @@
 //! The pooled measurements under docs/data/chain-65536 (docs/pool_runs.sh)
-//! are what their committed blocks give: for every `blocks.json` there,
+//! are what their committed blocks give: for every pool there (a directory
+//! with a `blocks.json` or blocks files `blocks-NN-RUN.json`, one per run),
 //! the pooled line and window tables of its blocks are its directory's
 //! `corr.csv` and `windows.csv` byte for byte, and the fit of its blocks by
 //! the current protocol, with the jackknife over every block, is its
@@ -25,13 +26,24 @@ fn every_committed_pool_is_its_blocks_tables_and_fit() {
     let mut pools = 0;
     for entry in std::fs::read_dir(&data).unwrap() {
         let dir = entry.unwrap().path();
-        let path = dir.join("blocks.json");
-        if !path.exists() {
+        let files = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|f| f.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|f| f == "blocks.json" || (f.starts_with("blocks-") && f.ends_with(".json")))
+            .count();
+        if files == 0 {
             continue;
         }
         pools += 1;
         let name = dir.display();
-        let set = BlockSet::load(&path, BlockFilter::Full).unwrap();
+        // The directory as BlockSet::load pools it (its blocks files in name
+        // order): what docs/pool_runs.sh and every script read.
+        let set = BlockSet::load(&dir, BlockFilter::Full).unwrap();
+        let run_lines = set.sources.len();
+        assert!(
+            run_lines >= files,
+            "{name}: {files} files, {run_lines} source lines"
+        );
         let read = |f: &str| std::fs::read_to_string(dir.join(f)).unwrap();
         let line = set.line_table().unwrap();
         assert!(
@@ -56,5 +68,5 @@ fn every_committed_pool_is_its_blocks_tables_and_fit() {
             "{name}"
         );
     }
-    assert!(pools > 0, "no blocks.json under {}", data.display());
+    assert!(pools > 0, "no blocks files under {}", data.display());
 }

@@ -234,7 +234,8 @@ class JackknifeTables(TypedDict):
 def jackknife_tables(path: PathLike) -> JackknifeTables:
     """The pooled and leave-one-block-out corr/windows tables of a run's
     jackknife blocks (checkpoint.json, or blocks.json with its line_blocks
-    and window_blocks)."""
+    and window_blocks, or a run or pool directory: its complete blocks, or
+    its blocks-*.json pooled in name order)."""
 
 def load_run(dir: PathLike, *, as_pandas: bool = False) -> dict[str, Any]:
     """A run directory: run, summary, fit (dicts from JSON) and timeseries,

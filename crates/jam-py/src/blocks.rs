@@ -8,6 +8,7 @@
 use std::path::PathBuf;
 
 use jam_corr::{LineAccumulator, WindowAccumulator};
+use jam_run::blocks::{BlockFilter, BlockSet};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -30,7 +31,10 @@ fn blocks_of<T: DeserializeOwned>(doc: &Value, key: &str, path: &str) -> PyResul
 /// The pooled and leave-one-block-out tables of a run's jackknife blocks.
 ///
 /// path: a run's checkpoint.json, or a file with the same `line_blocks`
-/// and/or `window_blocks` arrays (docs/extract_blocks.py's blocks.json).
+/// and/or `window_blocks` arrays (docs/extract_blocks.py's blocks.json, or
+/// a blocks file of docs/pool_runs.sh), or a directory: a run's (its
+/// complete blocks) or a pool's (its blocks.json, or its blocks-*.json
+/// pooled in name order; docs/cluster.md, "Blocks files").
 ///
 /// Returns a dict with `blocks` (the number of blocks), `pooled` and
 /// `leave_one_out` (a list, one entry per block, the pooled table without
@@ -41,18 +45,28 @@ fn blocks_of<T: DeserializeOwned>(doc: &Value, key: &str, path: &str) -> PyResul
 /// jam.jackknife_error([q(t) for t in leave_one_out]).
 ///
 /// Raises OSError when the file cannot be read, ValueError when it is not
-/// JSON, its blocks are malformed, it has neither kind, there are fewer
-/// than two blocks, or a block holds no frame.
+/// JSON, its blocks are malformed, it has neither kind, a directory holds
+/// no complete block or blocks that do not pool, there are fewer than two
+/// blocks, or a block holds no frame.
 #[pyfunction]
 pub fn jackknife_tables<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
     require_numpy(py, "jam.jackknife_tables")?;
     let name = path.display().to_string();
-    let text =
-        std::fs::read_to_string(&path).map_err(|e| PyOSError::new_err(format!("{name}: {e}")))?;
-    let doc: Value = serde_json::from_str(&text)
-        .map_err(|e| PyValueError::new_err(format!("{name}: not JSON: {e}")))?;
-    let line: Vec<LineAccumulator> = blocks_of(&doc, "line_blocks", &name)?;
-    let windows: Vec<WindowAccumulator> = blocks_of(&doc, "window_blocks", &name)?;
+    let (line, windows): (Vec<LineAccumulator>, Vec<WindowAccumulator>) = if path.is_dir() {
+        // A run or pool directory: jam_run's reading (and pooling) of it.
+        let set = BlockSet::load(&path, BlockFilter::Full)
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        (set.line_blocks, set.window_blocks)
+    } else {
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| PyOSError::new_err(format!("{name}: {e}")))?;
+        let doc: Value = serde_json::from_str(&text)
+            .map_err(|e| PyValueError::new_err(format!("{name}: not JSON: {e}")))?;
+        (
+            blocks_of(&doc, "line_blocks", &name)?,
+            blocks_of(&doc, "window_blocks", &name)?,
+        )
+    };
     if line.is_empty() && windows.is_empty() {
         return Err(PyValueError::new_err(format!(
             "{name}: no line_blocks or window_blocks"

@@ -56,18 +56,43 @@ def test_bad_block_files_are_refused(tmp_path):
         jam.jackknife_tables(tmp_path / "missing.json")
 
 
-def test_committed_blocks_files_give_their_tables():
-    """jam_run::blocks files (docs/pool_runs.sh) read in Python: the pooled
-    tables are the committed corr.csv and windows.csv beside them."""
+def test_a_directory_is_read_as_jam_run_reads_it(tiny_run, tmp_path):
+    """A run directory gives its checkpoint's blocks (a finished run: all of
+    them); a directory without blocks is refused. (The pooling of a pool
+    directory's files, in name order, is tested in crates/jam-run's
+    blocks.rs; the committed pools below against their tables.)"""
+    out, _, _ = tiny_run
+    by_file = jam.jackknife_tables(out / "checkpoint.json")
+    by_dir = jam.jackknife_tables(out)
+    assert by_dir["blocks"] == by_file["blocks"]
+    np.testing.assert_array_equal(by_dir["pooled"]["corr"]["g"], by_file["pooled"]["corr"]["g"])
+    for loo_dir, loo_file in zip(by_dir["leave_one_out"], by_file["leave_one_out"]):
+        np.testing.assert_array_equal(loo_dir["windows"]["c_rot"], loo_file["windows"]["c_rot"])
+    with pytest.raises(ValueError, match="no checkpoint.json, blocks.json or blocks-"):
+        jam.jackknife_tables(tmp_path)
+
+
+def committed_pools():
+    """The pool directories under docs/data/chain-65536 (docs/pool_runs.sh):
+    those with a blocks.json or blocks-*.json."""
     import pathlib
     data = pathlib.Path(__file__).resolve().parents[3] / "docs" / "data" / "chain-65536"
-    files = sorted(data.glob("*/blocks.json"))
-    assert files, f"no blocks.json under {data}"
-    for f in files:
-        t = jam.jackknife_tables(f)
-        assert t["blocks"] == len(json.loads(f.read_text())["line_blocks"])
-        corr = np.genfromtxt(f.parent / "corr.csv", delimiter=",", names=True)
-        windows = np.genfromtxt(f.parent / "windows.csv", delimiter=",", names=True)
+    pools = sorted(d for d in data.iterdir()
+                   if (d / "blocks.json").exists() or any(d.glob("blocks-*.json")))
+    assert pools, f"no pool under {data}"
+    return pools
+
+
+def test_committed_blocks_files_give_their_tables():
+    """jam_run::blocks files (docs/pool_runs.sh) read in Python: the pooled
+    tables of a pool directory are the committed corr.csv and windows.csv
+    in it, over all its files' blocks."""
+    for d in committed_pools():
+        t = jam.jackknife_tables(d)
+        files = [d / "blocks.json"] if (d / "blocks.json").exists() else sorted(d.glob("blocks-*.json"))
+        assert t["blocks"] == sum(len(json.loads(f.read_text())["line_blocks"]) for f in files)
+        corr = np.genfromtxt(d / "corr.csv", delimiter=",", names=True)
+        windows = np.genfromtxt(d / "windows.csv", delimiter=",", names=True)
         np.testing.assert_allclose(t["pooled"]["corr"]["g"], corr["g"], rtol=1e-12,
                                    equal_nan=True)
         np.testing.assert_allclose(t["pooled"]["windows"]["c_rot"], windows["c_rot"],

@@ -18,10 +18,11 @@ def test_reproduction_json_is_the_scripts_output():
 
 
 def test_block_trend_tables_are_quoted_in_reproduction_md():
-    """docs/block_trend.py on every committed blocks file prints the two
+    """docs/block_trend.py on every committed pool prints the two
     C_rot/C_div tables reproduction.md quotes ("C_rot/C_div at large r, with
     errors"): a pool regenerated without updating the page fails here."""
-    files = sorted(str(p) for p in (DOCS / "data" / "chain-65536").glob("*/blocks.json"))
+    files = sorted(str(p) for p in (DOCS / "data" / "chain-65536").iterdir()
+                   if (p / "blocks.json").exists() or any(p.glob("blocks-*.json")))
     out = subprocess.run([sys.executable, str(DOCS / "block_trend.py"), *files],
                          capture_output=True, text=True, check=True).stdout
     rows = [line for line in out.splitlines()

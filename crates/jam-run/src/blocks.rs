@@ -10,7 +10,9 @@
 //! filled only its first ones) or read from a blocks file, with the state
 //! point they share. [`BlockSet::pool`] adds the blocks of another run of
 //! the same state point (an independent run, or the next segment of one
-//! trajectory) so that one jackknife runs over all of them.
+//! trajectory) so that one jackknife runs over all of them. A pool kept as
+//! one blocks file per run in a directory ([`POOL_FILES`]) loads as one set:
+//! adding a run adds a file.
 //!
 //! ```no_run
 //! use std::path::Path;
@@ -121,15 +123,36 @@ impl BlockSet {
     }
 
     /// The blocks at `path`: a run directory (its `checkpoint.json`, with
-    /// `filter`) or a blocks file that [`save`](Self::save) wrote (all its
-    /// blocks). Errors: an unreadable file, a file of another format or
-    /// one of blocks without a format (docs/extract_blocks.py's older kind,
-    /// which has no state point to check a pool against), no filled block.
+    /// `filter`), a blocks file that [`save`](Self::save) wrote (all its
+    /// blocks), or a pool directory without a checkpoint: its `blocks.json`,
+    /// or else its blocks files `blocks-*.json` pooled in the order of their
+    /// names ([`POOL_FILES`]: one file per run, so that adding a run to a
+    /// pool adds a file rather than rewriting one). Errors: an unreadable
+    /// file, a file of another format or one of blocks without a format
+    /// (docs/extract_blocks.py's older kind, which has no state point to
+    /// check a pool against), a directory with none of those files, files
+    /// that [`pool`](Self::pool) refuses, no filled block.
     pub fn load(path: &Path, filter: BlockFilter) -> Result<Self, RunError> {
         let name = path.display().to_string();
-        let set = if path.is_dir() {
+        let set = if path.join("checkpoint.json").is_file() {
             let ck = Checkpoint::load(&path.join("checkpoint.json"))?;
             Self::of_checkpoint(&ck, &name, filter)?
+        } else if path.join("blocks.json").is_file() {
+            Self::load(&path.join("blocks.json"), filter)?
+        } else if path.is_dir() {
+            let files = pool_files(path)?;
+            let mut files = files.iter();
+            let Some(first) = files.next() else {
+                return Err(RunError::Failed(format!(
+                    "{name} has no checkpoint.json, blocks.json or {POOL_FILES} file"
+                )));
+            };
+            let mut set = Self::load(first, filter)?;
+            for file in files {
+                set.pool(Self::load(file, filter)?)
+                    .map_err(|e| RunError::Failed(format!("{}: {e}", file.display())))?;
+            }
+            set
         } else {
             let value: serde_json::Value = read_json(path)?;
             if value.get("format").is_none() && value.get("line_blocks").is_some() {
@@ -249,6 +272,29 @@ impl BlockSet {
             protocol,
         ))
     }
+}
+
+/// The blocks files of a pool directory that [`BlockSet::load`] pools
+/// (`blocks-` … `.json`, one per run), in the order of their names:
+/// docs/pool_runs.sh numbers them in the order the runs were given.
+pub const POOL_FILES: &str = "blocks-*.json";
+
+/// The [`POOL_FILES`] of directory `dir`, sorted by name.
+fn pool_files(dir: &Path) -> Result<Vec<std::path::PathBuf>, RunError> {
+    let entries =
+        std::fs::read_dir(dir).map_err(|e| RunError::Failed(format!("{}: {e}", dir.display())))?;
+    let mut files = Vec::new();
+    for entry in entries {
+        let path = entry
+            .map_err(|e| RunError::Failed(format!("{}: {e}", dir.display())))?
+            .path();
+        let file = path.file_name().and_then(|f| f.to_str()).unwrap_or("");
+        if file.starts_with("blocks-") && file.ends_with(".json") && path.is_file() {
+            files.push(path);
+        }
+    }
+    files.sort();
+    Ok(files)
 }
 
 /// The smallest and largest frame count of `blocks` (`(0, 0)` for none).

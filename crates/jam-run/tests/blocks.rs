@@ -2,8 +2,9 @@
 //! of a stopped run are the same blocks as those of the same run finished;
 //! all the blocks of a finished run give its own `corr.csv`, `windows.csv`
 //! and fit; two runs pooled give `jam merge`'s tables; a blocks file reads
-//! back as the set it was written from; other state points, unequal blocks
-//! and foreign files are refused in one line.
+//! back as the set it was written from; a pool directory is its blocks
+//! files pooled in name order; other state points, unequal blocks and
+//! foreign files are refused in one line.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
@@ -190,6 +191,64 @@ fn a_blocks_file_reads_back_as_the_set_it_was_written_from() {
     let value =
         |s: &BlockSet| serde_json::to_value(s.fit(&Protocol::PAPER).unwrap().summary).unwrap();
     assert_eq!(value(&back), value(&set));
+}
+
+/// A pool directory: its blocks files, one per run, pooled in the order of
+/// their names (not of the directory listing), the same set as the runs
+/// pooled by hand; a `blocks.json` there is read as the pool; refusals name
+/// the file.
+#[test]
+fn a_pool_directory_is_its_blocks_files_pooled_in_name_order() {
+    let tmp = tempfile::tempdir().unwrap();
+    let pool = tmp.path().join("pool");
+    fs::create_dir(&pool).unwrap();
+    let e = BlockSet::load(&pool, BlockFilter::Full)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("no checkpoint.json, blocks.json or blocks-*.json"),
+        "{e}"
+    );
+
+    let a = BlockSet::load(&dir("a"), BlockFilter::Full).unwrap();
+    let b = BlockSet::load(&dir("b"), BlockFilter::Full).unwrap();
+    let stopped = BlockSet::load(&dir("a-stopped"), BlockFilter::Full).unwrap();
+    // Written in another order than their names', beside files it ignores.
+    b.save(&pool.join("blocks-02-b.json")).unwrap();
+    a.save(&pool.join("blocks-10-a.json")).unwrap();
+    stopped
+        .save(&pool.join("blocks-01-a-stopped.json"))
+        .unwrap();
+    fs::write(pool.join("corr.csv"), "x,g\n").unwrap();
+    fs::write(pool.join("run.json"), "{}").unwrap();
+    let mut by_hand = stopped.clone();
+    by_hand.pool(b.clone()).unwrap();
+    by_hand.pool(a.clone()).unwrap();
+    let loaded = BlockSet::load(&pool, BlockFilter::Full).unwrap();
+    assert_eq!(loaded, by_hand);
+    assert_eq!(loaded.line_blocks.len(), 24);
+    assert!(
+        loaded.sources[0].contains("a-stopped"),
+        "{:?}",
+        loaded.sources
+    );
+
+    // A pool's blocks.json is the pool, whatever else the directory holds.
+    a.save(&pool.join("blocks.json")).unwrap();
+    assert_eq!(BlockSet::load(&pool, BlockFilter::Full).unwrap(), a);
+    fs::remove_file(pool.join("blocks.json")).unwrap();
+
+    // A file that does not pool is named.
+    let mut other = a.clone();
+    other.state_point.rate = 2e-2;
+    other.save(&pool.join("blocks-03-other.json")).unwrap();
+    let e = BlockSet::load(&pool, BlockFilter::Full)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("blocks-03-other.json") && e.contains("another state point: rate"),
+        "{e}"
+    );
 }
 
 #[test]

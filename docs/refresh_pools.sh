@@ -1,0 +1,55 @@
+#!/bin/bash
+# After docs/pool_runs.sh changed a pool: regenerate everything committed
+# that is computed from the pools, so that every number stays the output of
+# a script on the committed tables (docs/reproduction.md, "The paper's
+# protocol: first points"):
+#
+#     cargo build --release --example refit_run
+#     bash docs/refresh_pools.sh NAME     # e.g. rate-5e-5-pooled
+#
+# 1. docs/data/start-rule-65536.csv: NAME's rows (docs/start_rule.py on the
+#    pool directory) replace its old ones, or are added.
+# 2. docs/reproduction.md: NAME's run-by-run growth (docs/pool_growth.py)
+#    and the C_rot/C_div tables of every pool (docs/block_trend.py --refit)
+#    replace the tables with the same header (docs/replace_tables.py).
+# 3. docs/reproduction.json (docs/reproduction_json.py).
+# The prose around the tables quotes their numbers and is not rewritten:
+# read the diff. PY is a Python with the jam package (default: the venv of
+# crates/jam-py/run_pytest.sh); REFIT the refit_run binary.
+set -euo pipefail
+REPO=$(cd "$(dirname "$0")/.." && pwd)
+cd "$REPO"
+REFIT=${REFIT:-target/release/examples/refit_run}
+PY=${PY:-target/tmp/jam-py-venv/bin/python}
+if [ $# -ne 1 ]; then echo "usage: refresh_pools.sh NAME" >&2; exit 2; fi
+name=$1
+pool=docs/data/chain-65536/$name
+[ -d "$pool" ] || { echo "refresh_pools.sh: no pool $pool" >&2; exit 1; }
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+csv=docs/data/start-rule-65536.csv
+"$PY" docs/start_rule.py "$REFIT" "$pool" 2> /dev/null > "$tmp/rows.csv"
+"$PY" - "$csv" "$tmp/rows.csv" "$name" <<'PY'
+import sys
+path, rows, name = sys.argv[1:]
+old = open(path).read().splitlines()
+new = open(rows).read().splitlines()
+if new[0] != old[0]:
+    raise SystemExit(f"{rows}: another header than {path}'s")
+kept = [r for r in old[1:] if r.split(",")[0] != name]
+open(path, "w").write("\n".join([old[0]] + kept + new[1:]) + "\n")
+print(f"{path}: {len(old) - 1 - len(kept)} rows of {name} replaced by {len(new) - 1}")
+PY
+pools=()
+for d in docs/data/chain-65536/*/; do
+    if [ -f "$d/blocks.json" ] || compgen -G "$d/blocks-*.json" > /dev/null; then pools+=("${d%/}"); fi
+done
+{
+    "$PY" docs/pool_growth.py "$REFIT" "$pool"
+    echo
+    "$PY" docs/block_trend.py --refit "$REFIT" "${pools[@]}"
+} 2> /dev/null > "$tmp/tables.md"
+"$PY" docs/replace_tables.py docs/reproduction.md "$tmp/tables.md"
+"$PY" docs/reproduction_json.py > "$tmp/reproduction.json"
+mv "$tmp/reproduction.json" docs/reproduction.json
+echo "docs/reproduction.json regenerated"
