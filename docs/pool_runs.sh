@@ -44,9 +44,12 @@ for input in "$@"; do
     "$REFIT" "$input" --full-blocks --save-blocks "$tmp/$(printf 'blocks-%02d-%s.json' "$i" "$run")" \
         > /dev/null 2> "$tmp/log" || { cat "$tmp/log" >&2; exit 1; }
 done
+# The pool and its tables, made apart too: runs that do not pool (another
+# state point, unequal blocks) leave the committed pool as it was.
+"$REFIT" "$tmp" --corr "$tmp/corr.csv" --windows "$tmp/windows.csv" > "$tmp/fit-current.json" \
+    2> "$tmp/log" || { cat "$tmp/log" >&2; exit 1; }
 rm -f "$out"/blocks.json "$out"/blocks-[0-9][0-9]-*.json
-mv "$tmp"/blocks-*.json "$out"/
-"$REFIT" "$out" --corr "$out/corr.csv" --windows "$out/windows.csv" > "$out/fit-current.json"
+mv "$tmp"/blocks-*.json "$tmp/corr.csv" "$tmp/windows.csv" "$tmp/fit-current.json" "$out"/
 first=""
 for input in "$@"; do
     if [ -d "$input" ]; then
