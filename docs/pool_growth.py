@@ -48,6 +48,11 @@ def is_pool(path):
         glob.glob(os.path.join(path, "blocks-*.json")))
 
 
+def pool_dirs(root):
+    """The pools (is_pool) among the directories under `root`, by name."""
+    return sorted(d for d in glob.glob(os.path.join(root, "*")) if os.path.isdir(d) and is_pool(d))
+
+
 def read_pool(path):
     """The blocks of `path` (a blocks file or a pool directory) as one
     blocks file's dict: its files' sources and blocks in order, as

@@ -40,10 +40,10 @@ kept = [r for r in old[1:] if r.split(",")[0] != name]
 open(path, "w").write("\n".join([old[0]] + kept + new[1:]) + "\n")
 print(f"{path}: {len(old) - 1 - len(kept)} rows of {name} replaced by {len(new) - 1}")
 PY
-pools=()
-for d in docs/data/chain-65536/*/; do
-    if [ -f "$d/blocks.json" ] || compgen -G "$d/blocks-*.json" > /dev/null; then pools+=("${d%/}"); fi
-done
+# Every pool, by docs/pool_growth.py's pool_dirs (the one test of what a pool is).
+mapfile -t pools < <("$PY" -c 'import sys; sys.path.insert(0, "docs")
+from pool_growth import pool_dirs
+print("\n".join(pool_dirs("docs/data/chain-65536")))')
 {
     "$PY" docs/pool_growth.py "$REFIT" "$pool"
     echo

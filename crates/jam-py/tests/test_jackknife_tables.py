@@ -3,11 +3,16 @@ own blocks (an independent reference for the leave-one-out arithmetic),
 and against the run's corr.csv for the pooled table."""
 
 import json
+import pathlib
+import sys
 
 import numpy as np
 import pytest
 
 import jam
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[3] / "docs"))
+from pool_growth import pool_dirs, pool_files  # noqa: E402
 
 
 def test_leave_one_out_tables_are_the_sums_without_one_block(tiny_run):
@@ -73,12 +78,9 @@ def test_a_directory_is_read_as_jam_run_reads_it(tiny_run, tmp_path):
 
 
 def committed_pools():
-    """The pool directories under docs/data/chain-65536 (docs/pool_runs.sh):
-    those with a blocks.json or blocks-*.json."""
-    import pathlib
+    """The pool directories under docs/data/chain-65536 (docs/pool_runs.sh)."""
     data = pathlib.Path(__file__).resolve().parents[3] / "docs" / "data" / "chain-65536"
-    pools = sorted(d for d in data.iterdir()
-                   if (d / "blocks.json").exists() or any(d.glob("blocks-*.json")))
+    pools = [pathlib.Path(d) for d in pool_dirs(str(data))]
     assert pools, f"no pool under {data}"
     return pools
 
@@ -89,8 +91,8 @@ def test_committed_blocks_files_give_their_tables():
     in it, over all its files' blocks."""
     for d in committed_pools():
         t = jam.jackknife_tables(d)
-        files = [d / "blocks.json"] if (d / "blocks.json").exists() else sorted(d.glob("blocks-*.json"))
-        assert t["blocks"] == sum(len(json.loads(f.read_text())["line_blocks"]) for f in files)
+        files = pool_files(str(d))
+        assert t["blocks"] == sum(len(json.load(open(f))["line_blocks"]) for f in files)
         corr = np.genfromtxt(d / "corr.csv", delimiter=",", names=True)
         windows = np.genfromtxt(d / "windows.csv", delimiter=",", names=True)
         np.testing.assert_allclose(t["pooled"]["corr"]["g"], corr["g"], rtol=1e-12,

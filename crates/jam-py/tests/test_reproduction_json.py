@@ -8,6 +8,8 @@ import subprocess
 import sys
 
 DOCS = pathlib.Path(__file__).resolve().parents[3] / "docs"
+sys.path.insert(0, str(DOCS))
+from pool_growth import pool_dirs  # noqa: E402
 
 
 def test_reproduction_json_is_the_scripts_output():
@@ -21,8 +23,7 @@ def test_block_trend_tables_are_quoted_in_reproduction_md():
     """docs/block_trend.py on every committed pool prints the two
     C_rot/C_div tables reproduction.md quotes ("C_rot/C_div at large r, with
     errors"): a pool regenerated without updating the page fails here."""
-    files = sorted(str(p) for p in (DOCS / "data" / "chain-65536").iterdir()
-                   if (p / "blocks.json").exists() or any(p.glob("blocks-*.json")))
+    files = pool_dirs(str(DOCS / "data" / "chain-65536"))
     out = subprocess.run([sys.executable, str(DOCS / "block_trend.py"), *files],
                          capture_output=True, text=True, check=True).stdout
     rows = [line for line in out.splitlines()
