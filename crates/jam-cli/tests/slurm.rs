@@ -281,10 +281,18 @@ const TASK_SECONDS: f64 = 45.0;
 /// (on a faster or less busy machine the tasks get longer strains, so that
 /// Slurm's signal still comes mid-run). Steps of a task: `250 S1 + 500 S2`
 /// (dt 0.2 at rates 2e-2 and 1e-2), with `S2 = 0.8 S1`.
-fn calibrated_strains(root: &Path, seconds: f64) -> String {
+///
+/// The calibration runs through `srun`, so it gets the tasks' share of the
+/// CPU: `slurmd` starts jobs at nice 0, and a calibration under `nice`
+/// beside other work once measured a slow machine, sized the tasks too
+/// short, and they finished before Slurm's signal. The speed is the run's
+/// own (`run.json`'s `timing`), without start-up and plotting.
+fn calibrated_strains(cluster: &Cluster, root: &Path, seconds: f64) -> String {
     let dir = root.join("calibration");
-    let started = Instant::now();
     let args = [
+        "--ntasks=1",
+        "--cpus-per-task=1",
+        JAM,
         "run",
         "--out",
         dir.to_str().unwrap(),
@@ -310,8 +318,16 @@ fn calibrated_strains(root: &Path, seconds: f64) -> String {
         "1",
         "--quiet",
     ];
-    ok(&jam(&args), "calibration run");
-    let steps_per_s = 2000.0 / started.elapsed().as_secs_f64();
+    ok(&cluster.slurm("srun", &args), "calibration run (srun)");
+    let run: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
+    let timing = &run["timing"];
+    let steps_per_s = timing["steps_this_session"].as_f64().unwrap()
+        / timing["seconds_this_session"].as_f64().unwrap();
+    assert!(
+        steps_per_s.is_finite() && steps_per_s > 0.0,
+        "calibration speed {steps_per_s} steps/s from {timing}"
+    );
     let s1 = (seconds * steps_per_s / 650.0).ceil().max(20.0);
     format!("{s1},{}", 0.8 * s1)
 }
@@ -337,7 +353,7 @@ fn a_campaign_run_as_a_slurm_array_with_requeues_collects_the_local_bits() {
     let mut cluster = Cluster::start(root);
 
     let strains = std::env::var("JAM_TEST_SLURM_STRAINS")
-        .unwrap_or_else(|_| calibrated_strains(root, TASK_SECONDS));
+        .unwrap_or_else(|_| calibrated_strains(&cluster, root, TASK_SECONDS));
     let (s1, s2) = strains.split_once(',').unwrap();
     let file = write_campaign(root, &campaign(s1, s2));
     let f = file.to_str().unwrap();
