@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # The pytest tests of the Python package (crates/jam-py/tests/test_*.py):
 # make (or reuse) a venv under target/tmp, `pip install ./crates/jam-py`
-# (maturin, the release profile: the first build takes minutes, later ones
-# are incremental in the workspace's target/), pytest, numpy, mypy and
-# pandas, then run pytest. Extra arguments go to pytest.
+# (maturin, cargo's dev profile, below: a first build on its own takes
+# minutes, later ones are incremental in the workspace's target/), pytest,
+# numpy, mypy and pandas, then run pytest. Extra arguments go to pytest.
 #
 #   crates/jam-py/run_pytest.sh            # from anywhere in the workspace
 #   JAM_PY_VENV=/tmp/venv crates/jam-py/run_pytest.sh -k observers
@@ -25,10 +25,12 @@ export PATH="$venv/bin:$PATH"
 if ! "$py" -c "import numpy, pytest, mypy, pandas, maturin" 2>/dev/null; then
     "$py" -m pip install --quiet --disable-pip-version-check numpy pytest mypy pandas maturin
 fi
-# The tests build with the `pytest` profile (root Cargo.toml: the dev profile,
-# a quick build; tests run at small N); MATURIN_PEP517_ARGS= (empty) tests
+# The tests build with cargo's dev profile (root Cargo.toml: after
+# `cargo test --workspace` its dependencies are already built; tests run at
+# small N). Not `--profile test`: that builds the library as a test
+# executable, which Python cannot load. MATURIN_PEP517_ARGS= (empty) tests
 # the release build a user's `pip install ./crates/jam-py` makes.
-export MATURIN_PEP517_ARGS=${MATURIN_PEP517_ARGS---profile pytest}
+export MATURIN_PEP517_ARGS=${MATURIN_PEP517_ARGS---profile dev}
 start=$(date +%s)
 # --no-build-isolation: the venv's maturin builds (no download per run);
 # --force-reinstall --no-deps: the wheel of the current source, always.

@@ -217,6 +217,14 @@ PartitionName=debug Nodes=localhost Default=YES MaxTime=INFINITE State=UP
             .unwrap_or_else(|e| panic!("cannot run {name}: {e}"))
     }
 
+    /// Whether the node still tears down a job (`State=...+COMPLETING`, or
+    /// a state that cannot be read, which counts as still busy).
+    fn node_completing(&self) -> bool {
+        let o = self.slurm("scontrol", &["-o", "show", "node", "localhost"]);
+        let text = String::from_utf8_lossy(&o.stdout);
+        !o.status.success() || !text.contains("State=") || text.contains("COMPLETING")
+    }
+
     /// Poll `ready` every 0.5 s; fail after `limit`, with the daemons' logs.
     fn wait_for(&mut self, what: &str, limit: Duration, mut ready: impl FnMut(&Self) -> bool) {
         let start = Instant::now();
@@ -397,15 +405,17 @@ fn a_campaign_run_as_a_slurm_array_with_requeues_collects_the_local_bits() {
             for line in text.lines() {
                 let f: Vec<&str> = line.split_whitespace().collect();
                 // A requeued task waits for its BeginTime (about 2 minutes):
-                // release it, but only 10 s after its requeue, once the
-                // node has cleaned up its last run (released at once, a
-                // task was once launched while its old run was still being
-                // torn down, and failed).
+                // release it once the node has cleaned up its last run (no
+                // job COMPLETING on it) and 2 s after the requeue was seen
+                // (released at once, a task was once launched while its old
+                // run was still being torn down, and failed). The teardown
+                // takes about 0.2 s (slurmd's log); a fixed 10 s wait before
+                // made every 30 s cycle of signal and requeue a third idle.
                 if let [id, "PENDING", "BeginTime"] = f.as_slice() {
                     let since = *pending_since
                         .entry(id.to_string())
                         .or_insert_with(Instant::now);
-                    if since.elapsed() > Duration::from_secs(10) {
+                    if since.elapsed() > Duration::from_secs(2) && !c.node_completing() {
                         let r = c.slurm(
                             "scontrol",
                             &["update", &format!("JobId={id}"), "StartTime=now"],
