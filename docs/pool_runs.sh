@@ -16,7 +16,8 @@
 # (jam_run::blocks::BlockSet::load of the directory); from them the script
 # writes corr.csv, windows.csv, fit-current.json (the fit by the current
 # protocol, errors from the jackknife over every block), run.json (the first
-# run directory's, for N and the rate) and, with several inputs,
+# run directory's, for N and the rate; kept when the first INPUT is a file)
+# and, with several inputs,
 # run-DIR.json and (for a finished run) summary-DIR.json for every run
 # directory. REFIT overrides the refit_run binary.
 set -euo pipefail
@@ -63,5 +64,10 @@ for input in "$@"; do
         [ -n "$first" ] || first=$input
     fi
 done
-if [ -n "$first" ]; then cp "$first/run.json" "$out/run.json"; fi
+# run.json is the first run directory's; but a pool grown from its own
+# committed blocks files (the first INPUT a file) keeps the run.json it has,
+# its first run's, rather than take that of the first new run.
+if [ -n "$first" ] && { [ -d "$1" ] || [ ! -f "$out/run.json" ]; }; then
+    cp "$first/run.json" "$out/run.json"
+fi
 [ -f "$out/run.json" ] || { echo "pool_runs.sh: $out has no run.json: give a run directory" >&2; exit 1; }
