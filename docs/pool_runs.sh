@@ -17,9 +17,9 @@
 # writes corr.csv, windows.csv, fit-current.json (the fit by the current
 # protocol, errors from the jackknife over every block), run.json (the first
 # run directory's, for N and the rate; kept when the first INPUT is a file)
-# and, with several inputs,
-# run-DIR.json and (for a finished run) summary-DIR.json for every run
-# directory. REFIT overrides the refit_run binary.
+# and, with several inputs, run-DIR.json and (for a finished run)
+# summary-DIR.json for every run directory. REFIT overrides the refit_run
+# binary.
 set -euo pipefail
 REPO=$(cd "$(dirname "$0")/.." && pwd)
 REFIT=${REFIT:-$REPO/target/release/examples/refit_run}
