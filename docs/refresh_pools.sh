@@ -4,22 +4,25 @@
 # a script on the committed tables (docs/reproduction.md, "The paper's
 # protocol: first points"):
 #
-#     cargo build --release --example refit_run
+#     cargo build --release --example refit_run --example shift_jackknife
 #     bash docs/refresh_pools.sh NAME     # e.g. rate-5e-5-pooled
 #
 # 1. docs/data/start-rule-65536.csv: NAME's rows (docs/start_rule.py on the
 #    pool directory) replace its old ones, or are added.
 # 2. docs/reproduction.md: NAME's run-by-run growth (docs/pool_growth.py)
 #    and the C_rot/C_div tables of every pool (docs/block_trend.py --refit)
+#    and the significance of the start systematics (docs/shift_significance.py)
 #    replace the tables with the same header (docs/replace_tables.py).
 # 3. docs/reproduction.json (docs/reproduction_json.py).
 # The prose around the tables quotes their numbers and is not rewritten:
 # read the diff. PY is a Python with the jam package (default: the venv of
-# crates/jam-py/run_pytest.sh); REFIT the refit_run binary.
+# crates/jam-py/run_pytest.sh); REFIT the refit_run binary, SHIFT the
+# shift_jackknife one.
 set -euo pipefail
 REPO=$(cd "$(dirname "$0")/.." && pwd)
 cd "$REPO"
 REFIT=${REFIT:-target/release/examples/refit_run}
+SHIFT=${SHIFT:-target/release/examples/shift_jackknife}
 PY=${PY:-target/tmp/jam-py-venv/bin/python}
 if [ $# -ne 1 ]; then echo "usage: refresh_pools.sh NAME" >&2; exit 2; fi
 name=$1
@@ -53,3 +56,7 @@ print("\n".join(pool_dirs("docs/data/chain-65536")))')
 "$PY" docs/reproduction_json.py > "$tmp/reproduction.json"
 mv "$tmp/reproduction.json" docs/reproduction.json
 echo "docs/reproduction.json regenerated"
+# The start systematics' significance (checked against fit-current.json and
+# reproduction_json.py's systematics, so a stale table stops here).
+"$PY" docs/shift_significance.py "$SHIFT" > "$tmp/shift.md"
+"$PY" docs/replace_tables.py docs/reproduction.md "$tmp/shift.md"
