@@ -12,7 +12,9 @@
 # 2. docs/reproduction.md: NAME's run-by-run growth (docs/pool_growth.py)
 #    and the C_rot/C_div tables of every pool (docs/block_trend.py --refit)
 #    and the significance of the start systematics (docs/shift_significance.py)
-#    replace the tables with the same header (docs/replace_tables.py).
+#    and ell against a fixed start (docs/start_profile.py, which also
+#    rewrites docs/data/start-profile-65536.csv) replace the tables with
+#    the same header (docs/replace_tables.py).
 # 3. docs/reproduction.json (docs/reproduction_json.py).
 # The prose around the tables quotes their numbers and is not rewritten:
 # read the diff. PY is a Python with the jam package (default: the venv of
@@ -59,4 +61,6 @@ echo "docs/reproduction.json regenerated"
 # The start systematics' significance (checked against fit-current.json and
 # reproduction_json.py's systematics, so a stale table stops here).
 "$PY" docs/shift_significance.py "$SHIFT" > "$tmp/shift.md"
+echo >> "$tmp/shift.md"
+"$PY" docs/start_profile.py "$SHIFT" docs/data/start-profile-65536.csv >> "$tmp/shift.md"
 "$PY" docs/replace_tables.py docs/reproduction.md "$tmp/shift.md"

@@ -17,7 +17,10 @@ def tables(lines):
     while i < len(lines):
         if lines[i].startswith("| ") and i + 1 < len(lines) and lines[i + 1].startswith("|---"):
             j = i + 2
-            while j < len(lines) and lines[j].startswith("| "):
+            # A row followed by a rule is the header of the next table
+            # (two tables with no blank line between them).
+            while j < len(lines) and lines[j].startswith("| ") and not (
+                    j + 1 < len(lines) and lines[j + 1].startswith("|---")):
                 j += 1
             found.append((i, j))
             i = j

@@ -3,7 +3,7 @@
 //! (docs/analysis.md, "The fit range and its systematic error"), for pooled
 //! blocks of one state point.
 //!
-//!     cargo run --release --example shift_jackknife -- INPUT [INPUT...] [--tables]
+//!     cargo run --release --example shift_jackknife -- INPUT [INPUT...] [--tables] [--starts X,X,...]
 //!
 //! INPUTs as for `refit_run` (run directories, blocks files, pool
 //! directories). The pooled `g(x)` is fitted with the paper's protocol; its
@@ -15,13 +15,21 @@
 //! (the model's misfit at short `x`) or partly noise, which more strain
 //! would shrink. A change `counts` when the protocol takes it into the
 //! systematic (`jam_fit::shifted_fit_counts`: the shifted fit's verdict is
-//! `Ok` or only non-quadratic). Prints JSON: per quantity, the pooled value, the pooled
-//! changes and their jackknife errors (`null` where a fit fails or a value
-//! is not finite in some leave-one-out table: the jackknife needs them all).
-//! With `--tables`, each quantity also lists its values in every
-//! leave-one-out table on the three ranges (`[central, -50 %, +50 %]`), for
-//! a jackknife of statistics over several state points (docs/
-//! shift_significance.py: the start systematic of an exponent).
+//! `Ok` or only non-quadratic).
+//!
+//! Prints JSON: per quantity, the pooled value and its jackknife error, the
+//! pooled changes and theirs (`null` where a fit fails or a value is not
+//! finite in some leave-one-out table: the jackknife needs them all).
+//!
+//! - `--starts X,X,...`: the changes are to fits from those starts (end
+//!   kept) instead of the shifted ones: the profile of a quantity against a
+//!   fixed start, with the errors of the differences, which are much
+//!   smaller than those of the values (docs/start_profile.py).
+//! - `--tables`: each quantity also lists its values in every leave-one-out
+//!   table on the ranges (`[central, -50 %, +50 %]`, or the central and the
+//!   starts asked for), for a jackknife of statistics over several state
+//!   points (docs/shift_significance.py: the start systematic of an
+//!   exponent).
 
 use std::path::Path;
 
@@ -52,11 +60,24 @@ const QUANTITIES: [(&str, Quantity); 3] = [
 ];
 
 fn run() -> Result<(), Box<dyn std::error::Error>> {
-    let usage = "usage: shift_jackknife INPUT [INPUT...] [--tables]";
+    let usage = "usage: shift_jackknife INPUT [INPUT...] [--tables] [--starts X,X,...]";
     let (mut pool, mut with_tables): (Option<BlockSet>, bool) = (None, false);
-    for input in std::env::args().skip(1) {
+    let mut starts: Option<Vec<f64>> = None;
+    let mut args = std::env::args().skip(1);
+    while let Some(input) = args.next() {
         if input == "--tables" {
             with_tables = true;
+            continue;
+        }
+        if input == "--starts" {
+            let list = args.next().ok_or(usage)?;
+            let parsed: Result<Vec<f64>, _> = list.split(',').map(str::parse).collect();
+            match parsed {
+                Ok(v) if !v.is_empty() && v.iter().all(|x| x.is_finite() && *x > 0.0) => {
+                    starts = Some(v);
+                }
+                _ => return Err(format!("--starts {list}: not a list of positive numbers").into()),
+            }
             continue;
         }
         if input.starts_with("--") {
@@ -75,13 +96,20 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         (Some(jam::run::FitModel::Exp2), Some(range)) => range,
         _ => return Err("the pooled g(x) is not fitted with exp2: no start systematic".into()),
     };
-    // The central range first, then the shifted ones, as the protocol forms them.
+    // The central range first, then the shifted ones, as the protocol forms
+    // them (or the starts asked for).
     let shift = protocol.start_shift;
-    let ranges = [
-        (start, end),
-        ((1.0 - shift) * start, end),
-        ((1.0 + shift) * start, end),
-    ];
+    let (labels, others): (Vec<&str>, Vec<f64>) = match &starts {
+        None => (
+            vec!["minus_50", "plus_50"],
+            vec![(1.0 - shift) * start, (1.0 + shift) * start],
+        ),
+        Some(v) => (vec!["fixed"; v.len()], v.clone()),
+    };
+    let ranges: Vec<(f64, f64)> = std::iter::once(start)
+        .chain(others)
+        .map(|s| (s, end))
+        .collect();
     let l = pool.length;
     // Each range's fit of one table; a fit that fails is `None`.
     let fit_all = |x: &[f64], g: &[f64]| -> Vec<Option<Exp2Params>> {
@@ -116,7 +144,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let mut out = serde_json::Map::new();
     for (name, q) in QUANTITIES {
         let mut changes = Vec::new();
-        for (k, label) in [(1, "minus_50"), (2, "plus_50")] {
+        for (k, label) in labels.iter().enumerate().map(|(i, l)| (i + 1, l)) {
             let change = pooled[k].as_ref().map(|r| q(&r.params) - q(&central));
             let error = error_of(&|s| Some(q(&s[k]?) - q(&s[0]?)));
             changes.push(json!({

@@ -39,3 +39,13 @@ def test_a_header_the_page_holds_twice_is_refused():
     twice = PAGE + ["| a | b |", "|---|---|", "| 0 | 0 |"]
     with pytest.raises(SystemExit, match="2 times"):
         replace(twice, ["| a | b |", "|---|---|", "| 9 | 9 |"])
+
+
+def test_two_tables_with_no_blank_line_between_are_two():
+    """A script that prints its tables without a blank line between them:
+    the second header is not a row of the first."""
+    new = ["| a | b |", "|---|---|", "| 7 | 8 |", "| c | d |", "|---|---|", "| 9 | 10 |"]
+    page, n = replace(PAGE, new)
+    assert n == 2
+    assert page == PAGE[:4] + ["| a | b |", "|---|---|", "| 7 | 8 |"] + PAGE[8:11] + \
+        ["| c | d |", "|---|---|", "| 9 | 10 |", ""]
