@@ -40,7 +40,6 @@ QUANTITIES = [
     ("ell", "ell", "1/z'", -1.0),
     ("b_over_a", "B_over_A", "B/A exponent", 1.0),
 ]
-SIDES = ["-50 %", "+50 %"]
 
 
 def shifts(binary, run):
@@ -66,8 +65,10 @@ def fmt(v, e):
     """`v (e)` with the error's first two digits."""
     if v is None:
         return "–"
-    if e is None or e <= 0 or not math.isfinite(e) or abs(v) > 1e4:
-        return f"{v:.3g}" if e is None or abs(v) <= 1e4 else f"{v:.2g} ({e:.2g})"
+    if abs(v) > 1e4:  # a runaway fit (not counted): its size is enough
+        return f"{v:.2g}" + (f" ({e:.2g})" if e else "")
+    if e is None or e <= 0 or not math.isfinite(e):
+        return f"{v:.3g}"
     d = max(0, 1 - math.floor(math.log10(e)))
     return f"{v:.{d}f} ({e:.{d}f})"
 
