@@ -10,8 +10,8 @@ error"; per rate the run with the most sampled strain):
 
 Per rate: the model, xi, ell, B/A with jackknife (statistical) and start
 (systematic) errors. Per quantity: the power-law exponent against the
-rate, fitted by weighted least squares in logs over the rates where the
-quantity is determined (exp2 for xi, ell and B/A: the paper's 1/z is from
+rate, fitted by weighted least squares in logs over the rates of the
+chain (1e-3 and below: CHAIN_TOP) where the quantity is determined (exp2 for xi, ell and B/A: the paper's 1/z is from
 exp2's xi), its error from the weights (times sqrt(chi^2/dof) where that
 exceeds 1), the local slopes between neighbouring rates beside it, and the
 start systematic as the
@@ -112,6 +112,18 @@ def rows():
         if k not in best or r["strain_sampled"] > best[k]["strain_sampled"]:
             best[k] = r
     return sorted(best.values(), key=lambda r: -r["rate"])
+
+
+# The exponents are fitted over the issue's chain, 1e-3 and below. A rate
+# above it (2e-3, run to see whether a fourth rate gives ell at 15 %) is
+# reported per rate but stays out of the power laws, which would otherwise
+# reach further from the paper's rates (1e-4 and below at this N).
+CHAIN_TOP = 1e-3
+
+
+def chain_rows(rs):
+    """The rows the exponents are fitted over: rates at or below CHAIN_TOP."""
+    return [r for r in rs if r["rate"] <= CHAIN_TOP * (1 + 1e-9)]
 
 
 def power_law(x, y, s):
@@ -265,11 +277,23 @@ def older_sections(z_rates):
 
 def main():
     rs = rows()
-    quantities = [
-        exponent(rs, "xi", "1/z", -1.0),
-        exponent(rs, "ell", "1/z'", -1.0),
-        exponent(rs, "b_over_a", "B/A exponent", 1.0),
-    ]
+    chain = chain_rows(rs)
+    quantities = []
+    for key, name, sign in [("xi", "1/z", -1.0), ("ell", "1/z'", -1.0),
+                            ("b_over_a", "B/A exponent", 1.0)]:
+        q = exponent(chain, key, name, sign)
+        above = [r for r in rs if r not in chain and r["model"] == "exp2"]
+        if above and q["value"] is not None:
+            # What the rates above the chain would do to the fit (the reason
+            # they stay out: the power law bends there).
+            w = exponent(rs, key, name, sign)
+            rates = ", ".join(f"{r['rate']:g}" for r in above)
+            first = w["local_slopes"][0]
+            q["note"] = (q["note"] + "; " if "note" in q else "") + (
+                f"with {rates} (above the chain) it would be {w['value']:.3f} "
+                f"({w['error']:.3f}), chi^2/dof {w['chi2_per_dof']:.2f}, the local slope "
+                f"to {first['rates'][1]:g} {first['value']:.2f} ({first['error']:.2f})")
+        quantities.append(q)
     ratios = far_ratios()
     for r in rs:
         del r["_shifted"]

@@ -15,8 +15,8 @@ leave-one-block-out table fitted on the three ranges, the change formed per
 table) says whether it is resolved.
 
 Per rate: the rates docs/reproduction.json fits its exponents over
-(reproduction_json.rows: per rate the run with the most sampled strain,
-exp2 only). Per exponent: the change of the exponent when every rate's start
+(reproduction_json.chain_rows: per rate at or below 1e-3 the run with the
+most sampled strain, exp2 only). Per exponent: the change of the exponent when every rate's start
 moves together (reproduction_json.exponent's systematic, its stand-ins
 included), with a jackknife error from all the rates' blocks: the rates are
 independent, so the variance is the sum over rates of the jackknife variance
@@ -32,7 +32,7 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from reproduction_json import exponent, power_law, rows  # noqa: E402
+from reproduction_json import chain_rows, exponent, power_law, rows  # noqa: E402
 
 # (key in reproduction_json.rows, key in shift_jackknife's output, exponent, sign)
 QUANTITIES = [
@@ -170,7 +170,7 @@ def main():
     if len(sys.argv) != 2:
         raise SystemExit("usage: shift_significance.py SHIFT_JACKKNIFE")
     binary = sys.argv[1]
-    rs = rows()
+    rs = chain_rows(rows())
     pts = [r for r in rs if r["model"] == "exp2"]
     reports = {r["run"]: shifts(binary, r["run"]) for r in pts}
     print("| rate | run (sampled strain) | quantity | value (stat) | change at -50 % (jackknife), significance | change at +50 % (jackknife), significance |")
