@@ -83,6 +83,13 @@ def per_rate_rows(pts, reports):
             if not close(q["value"], r[key]):
                 raise SystemExit(f"{r['run']}: {name} {q['value']} is not fit-current.json's "
                                  f"{r[key]}: refresh the pool (docs/refresh_pools.sh)")
+            # The fixed shifted ranges must give the protocol's own shifted
+            # fits (jam_fit::fit_protocol_with, in fit-current.json).
+            for k, c in enumerate(q["changes"]):
+                theirs = (r["_shifted"][key] + [None, None])[k]
+                if c["counts"] and not close(q["value"] + c["change"], theirs):
+                    raise SystemExit(f"{r['run']}: the {c['shift']} {name} {q['value'] + c['change']} "
+                                     f"is not fit-current.json's {theirs}")
             cells = []
             for c in q["changes"]:
                 s = fmt(c["change"], c["change_error"])
