@@ -13,8 +13,9 @@
 #    and the C_rot/C_div tables of every pool (docs/block_trend.py --refit)
 #    and the significance of the start systematics (docs/shift_significance.py)
 #    and ell against a fixed start (docs/start_profile.py, which also
-#    rewrites docs/data/start-profile-65536.csv) replace the tables with
-#    the same header (docs/replace_tables.py).
+#    rewrites docs/data/start-profile-65536.csv) and the status tables at
+#    the page's top (docs/status_tables.py, from the new JSON) replace the
+#    tables with the same header (docs/replace_tables.py).
 # 3. docs/reproduction.json (docs/reproduction_json.py).
 # The prose around the tables quotes their numbers and is not rewritten:
 # read the diff. PY is a Python with the jam package (default: the venv of
@@ -63,4 +64,6 @@ echo "docs/reproduction.json regenerated"
 "$PY" docs/shift_significance.py "$SHIFT" > "$tmp/shift.md"
 echo >> "$tmp/shift.md"
 "$PY" docs/start_profile.py "$SHIFT" docs/data/start-profile-65536.csv >> "$tmp/shift.md"
+echo >> "$tmp/shift.md"
+"$PY" docs/status_tables.py >> "$tmp/shift.md"
 "$PY" docs/replace_tables.py docs/reproduction.md "$tmp/shift.md"

@@ -32,3 +32,16 @@ def test_block_trend_tables_are_quoted_in_reproduction_md():
     page = (DOCS / "reproduction.md").read_text()
     missing = [r for r in rows if r not in page]
     assert not missing, "reproduction.md does not quote block_trend.py's rows:\n" + "\n".join(missing)
+
+
+def test_status_tables_are_quoted_in_reproduction_md():
+    """docs/status_tables.py (the page's lead, from reproduction.json) prints
+    rows the page quotes: a refreshed JSON without the page updated fails."""
+    out = subprocess.run([sys.executable, str(DOCS / "status_tables.py")],
+                         capture_output=True, text=True, check=True).stdout
+    rows = [line for line in out.splitlines()
+            if line.startswith("| ") and not line.startswith(("| rate |", "| exponent |"))]
+    assert len(rows) >= 6, out
+    page = (DOCS / "reproduction.md").read_text()
+    missing = [r for r in rows if r not in page]
+    assert not missing, "reproduction.md does not quote status_tables.py's rows:\n" + "\n".join(missing)

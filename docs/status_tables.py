@@ -1,0 +1,96 @@
+#!/usr/bin/env python3
+"""The two status tables at the top of docs/reproduction.md, from
+docs/reproduction.json (docs/reproduction_json.py), so that the page's lead
+carries the current figures without hand-copied numbers:
+
+    python3 docs/status_tables.py
+
+1. Per exp2 rate: the run, its sampled strain, xi and ell with statistical
+   and start-systematic errors, ell's relative error with both in
+   quadrature, and whether that meets the issue's 15 %.
+2. Per exponent: the value with both errors, the combined error against
+   the issue's target, the paper's value and the distance from it in
+   statistical errors and in all the errors (ours in quadrature with the
+   paper's).
+
+docs/refresh_pools.sh runs it after regenerating the JSON, and
+crates/jam-py/tests/test_reproduction_json.py checks that the page quotes
+its rows.
+"""
+import json
+import math
+import os
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+from reproduction_json import CHAIN_TOP  # noqa: E402
+# The issue's targets: ell's relative error, the exponents' combined errors.
+ELL_TARGET = 0.15
+TARGETS = {"1/z": 0.02, "1/z'": 0.05, "B/A exponent": 0.08}
+# The paper's errors (its values are in reproduction.json).
+PAPER_ERRORS = {"1/z": 0.007, "1/z'": 0.016, "B/A exponent": 0.04}
+
+
+def decimals(e, two=False):
+    """Decimals that show an error to two significant digits if its first
+    is 1 (or `two`), else to one."""
+    if not e or not math.isfinite(e):
+        return 2
+    first = e / 10 ** math.floor(math.log10(e))
+    return max(0, -math.floor(math.log10(e)) + (1 if two or first < 2 else 0))
+
+
+def triple(v, e, s, two=False):
+    """`v (e) (s)` at the statistical error's decimals."""
+    d = decimals(e, two)
+    sys = "—" if s is None else f"{s:.{d}f}"
+    return f"{v:.{d}f} ({e:.{d}f}) ({sys})"
+
+
+def rate_rows(rates):
+    out = []
+    for r in rates:
+        if r["model"] != "exp2" or r["ell"] is None:
+            continue
+        rel = math.hypot(r["ell_error"], r["ell_systematic"] or 0.0) / r["ell"]
+        above = " (above the chain: not in the exponents)" if r["rate"] > CHAIN_TOP * (1 + 1e-9) else ""
+        out.append(f"| {r['rate']:g} | {r['run']} ({r['strain_sampled']:g}){above} | "
+                   f"{triple(r['xi'], r['xi_error'], r['xi_systematic'])} | "
+                   f"{triple(r['ell'], r['ell_error'], r['ell_systematic'])} | "
+                   f"{100 * rel:.0f} % | {'yes' if rel <= ELL_TARGET else 'no'} |")
+    return out
+
+
+def exponent_rows(quantities):
+    out = []
+    for q in quantities:
+        if q["name"] not in TARGETS or q["value"] is None:
+            continue
+        combined = math.hypot(q["error"], q["systematic"] or 0.0)
+        target = TARGETS[q["name"]]
+        paper, pe = q["paper"], PAPER_ERRORS[q["name"]]
+        dist_stat = abs(q["value"] - paper) / q["error"]
+        dist_all = abs(q["value"] - paper) / math.hypot(combined, pe)
+        rates = ", ".join(f"{r:g}" for r in q["rates"])
+        out.append(f"| {q['name']} | {rates} | {triple(q['value'], q['error'], q['systematic'], two=True)} | "
+                   f"{combined:.4f} | {target} ({'met' if combined <= target else 'not met'}) | "
+                   f"{paper} ({pe}) | {dist_stat:.1f} | {dist_all:.1f} |")
+    return out
+
+
+def main():
+    d = json.load(open(os.path.join(HERE, "reproduction.json")))
+    print("| rate | run (sampled strain) | xi (stat) (start sys) | ell (stat) (start sys) | "
+          "ell, relative (quadrature) | at 15 % |")
+    print("|---|---|---|---|---|---|")
+    print("\n".join(rate_rows(d["rates"])))
+    print()
+    print("| exponent | rates | here (stat) (start sys) | combined | the issue's target | "
+          "paper | from the paper, in statistical errors | in all errors (ours and the paper's) |")
+    print("|---|---|---|---|---|---|---|---|")
+    print("\n".join(exponent_rows(d["quantities"])))
+
+
+if __name__ == "__main__":
+    main()
