@@ -10,7 +10,8 @@ limits ell"):
 The runs are taken in the pool's order (its files' `sources`, one line per
 run, each naming how many blocks it gave); each prefix is written to a
 temporary blocks file and refitted by refit_run with the current protocol
-(jackknife errors over its blocks, the ±50 % start systematic).
+(jackknife errors over its blocks, the ±50 % start systematic, and the
+xi and ell of the two shifted refits it comes from).
 """
 import glob
 import json
@@ -89,6 +90,17 @@ def refit_blocks(refit, pool, lo, hi, sources):
     return json.loads(r.stdout)
 
 
+def shifted_refits(fit):
+    """`xi, ell` of the refits from the -50 % and +50 % starts (the start
+    systematic is the larger change of the two; "none" where a shifted fit
+    does not count, "—" without exp2)."""
+    xs, ls = fit.get("xi_shifted") or [], fit.get("ell_shifted") or []
+    if fit.get("model") != "exp2" or len(xs) != 2 or len(ls) != 2:
+        return "—"
+    return " / ".join("none" if x is None or l is None else f"{x:.2f}, {l:.1f}"
+                      for x, l in zip(xs, ls))
+
+
 def main(argv):
     if len(argv) != 3:
         raise SystemExit(__doc__)
@@ -99,8 +111,8 @@ def main(argv):
         raise SystemExit(f"{path}: its sources do not name the {len(pool['line_blocks'])} blocks it holds")
     counts = [k for _, k in runs]
     every = pool["state_point"]["corr_every"]
-    print(f"| runs of {os.path.basename(os.path.abspath(path))} | sampled strain | blocks | model (start) | xi (stat) (sys) | ell (stat) (sys) | ell, relative (quadrature) |")
-    print("|---|---|---|---|---|---|---|")
+    print(f"| runs of {os.path.basename(os.path.abspath(path))} | sampled strain | blocks | model (start) | xi (stat) (sys) | ell (stat) (sys) | ell, relative (quadrature) | refits from the -50 % and +50 % starts: xi, ell |")
+    print("|---|---|---|---|---|---|---|---|")
     for k in range(1, len(counts) + 1):
         n = sum(counts[:k])
         fit = refit_blocks(refit, pool, 0, n, pool["sources"][:k])
@@ -113,7 +125,7 @@ def main(argv):
             rel = f"{100 * (e ** 2 + (s or 0) ** 2) ** 0.5 / ell:.0f} %"
         print(f"| {names} | {frames * every:.4g} | {n} | {fit.get('model')}{start} | "
               f"{fmt(fit.get('xi'), fit.get('xi_error'), fit.get('xi_systematic'), 2)} | "
-              f"{fmt(ell, e, s, 1)} | {rel} |")
+              f"{fmt(ell, e, s, 1)} | {rel} | {shifted_refits(fit)} |")
 
 
 if __name__ == "__main__":
