@@ -33,6 +33,7 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 from reproduction_json import chain_rows, exponent, power_law, rows  # noqa: E402
+from sweep_runs import jam_package  # noqa: E402
 
 # (key in reproduction_json.rows, key in shift_jackknife's output, exponent, sign)
 QUANTITIES = [
@@ -56,9 +57,8 @@ def close(a, b):
 
 
 def jackknife_variance(values):
-    n = len(values)
-    mean = sum(values) / n
-    return (n - 1) / n * sum((v - mean) ** 2 for v in values)
+    """The jackknife variance of leave-one-out estimates (jam.jackknife_error squared)."""
+    return jam_package().jackknife_error(values) ** 2
 
 
 def fmt(v, e):

@@ -34,7 +34,7 @@
 use std::path::Path;
 
 use jam::corr::LineAccumulator;
-use jam::fit::{Exp2Params, Protocol, fit_exp2, jackknife_error, shifted_fit_counts};
+use jam::fit::{Exp2Params, FitReport, Protocol, fit_exp2, jackknife_error, shifted_fit_counts};
 use jam::run::blocks::{BlockFilter, BlockSet};
 use jam::run::fitting::fit_points;
 use serde_json::json;
@@ -112,25 +112,27 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         .collect();
     let l = pool.length;
     // Each range's fit of one table; a fit that fails is `None`.
-    let fit_all = |x: &[f64], g: &[f64]| -> Vec<Option<Exp2Params>> {
+    let fit_all = |x: &[f64], g: &[f64]| -> Vec<Option<FitReport<Exp2Params>>> {
         ranges
             .iter()
-            .map(|&r| fit_exp2(x, g, None, l, Some(r)).ok().map(|f| f.params))
+            .map(|&r| fit_exp2(x, g, None, l, Some(r)).ok())
             .collect()
     };
     let (x, g) = fit_points(&pool.line_table()?);
-    let pooled: Vec<_> = ranges
-        .iter()
-        .map(|&r| fit_exp2(&x, &g, None, l, Some(r)).ok())
-        .collect();
+    let pooled = fit_all(&x, &g);
     let central = pooled[0]
         .as_ref()
         .ok_or("the exp2 fit of the pooled g(x) on its own range failed")?
         .params;
-    let mut samples = Vec::new();
+    let mut samples: Vec<Vec<Option<Exp2Params>>> = Vec::new();
     for table in LineAccumulator::leave_one_out(&pool.line_blocks)? {
         let (xj, gj) = fit_points(&table.result()?);
-        samples.push(fit_all(&xj, &gj));
+        samples.push(
+            fit_all(&xj, &gj)
+                .into_iter()
+                .map(|f| f.map(|f| f.params))
+                .collect(),
+        );
     }
     // The jackknife error of `f` over the tables, `None` unless every table
     // gives a finite value (a jackknife needs every block).
