@@ -246,11 +246,16 @@ def older_sections(z_rates):
         ys = [r[key] for r in chain]
         five = [(x, y) for x, y in zip(rates, ys) if min(z_rates) <= x <= max(z_rates)]
         a5 = local_power_law([x for x, _ in five], [y for _, y in five])
-        out.append(old_quantity(
+        q = old_quantity(
             name, local_power_law(rates, ys), -1.0, 65536, rates,
             f"{what} against the rate, equal weights, error from the scatter, from {old}; "
             f"over the rates of 1/z here ({max(z_rates):g} .. {min(z_rates):g}) "
-            f"{-a5[0]:.3f} +- {a5[1]:.3f}"))
+            f"{-a5[0]:.3f} +- {a5[1]:.3f}")
+        # The same exponent over the exp2 exponents' rates, so that the page
+        # compares it with 1/z and 1/z' over one range (status_tables.py).
+        q["over_exp2_rates"] = {"value": -a5[0], "error": a5[1],
+                                "rates": [x for x, _ in five]}
+        out.append(q)
     big = [r["rate"] for r in chain if r["xi"] > 6]
     table = read_table(os.path.join(HERE, "collapse-16384.csv"))
     above = sorted((r for r in table if r["phi"] == 0.85), key=lambda r: -r["rate"])

@@ -12,6 +12,10 @@ carries the current figures without hand-copied numbers:
    the issue's target, the paper's value and the distance from it in
    statistical errors and in all the errors (ours in quadrature with the
    paper's).
+3. The window and grid lengths' exponents (x_min of g_y, r_max of C_rot
+   and C_div, from the older protocol's tables), over all the older
+   chain's rates and over the exp2 exponents' rates, beside the exp2
+   exponent each should follow (r_max^rot ~ xi, r_max^div ~ ell).
 
 docs/refresh_pools.sh runs it after regenerating the JSON, and
 crates/jam-py/tests/test_reproduction_json.py checks that the page quotes
@@ -79,6 +83,31 @@ def exponent_rows(quantities):
     return out
 
 
+# Which exp2 exponent each length's exponent is compared with.
+BESIDE = {"x_min exponent": None, "r_max rot exponent": "1/z", "r_max div exponent": "1/z'"}
+
+
+def length_rows(quantities):
+    by_name = {q["name"]: q for q in quantities}
+    out = []
+    for name, other in BESIDE.items():
+        q = by_name[name]
+        if q["value"] is None:
+            continue
+        five = q["over_exp2_rates"]
+        rates = f"{max(five['rates']):g} .. {min(five['rates']):g}"
+        if other is None:
+            beside = "—"
+        else:
+            o = by_name[other]
+            beside = (f"{other} = {triple(o['value'], o['error'], o['systematic'], two=True)}: "
+                      f"{abs(five['value'] - o['value']) / math.hypot(five['error'], o['error']):.1f} "
+                      "statistical errors apart")
+        out.append(f"| {name} | {q['value']:.3f} ({q['error']:.3f}), {len(q['rates'])} rates | "
+                   f"{five['value']:.3f} ({five['error']:.3f}), {rates} | {beside} | {q['paper']} |")
+    return out
+
+
 def main():
     d = json.load(open(os.path.join(HERE, "reproduction.json")))
     print("| rate | run (sampled strain) | xi (stat) (start sys) | ell (stat) (start sys) | "
@@ -90,6 +119,11 @@ def main():
           "paper | from the paper, in statistical errors | in all errors (ours and the paper's) |")
     print("|---|---|---|---|---|---|---|---|")
     print("\n".join(exponent_rows(d["quantities"])))
+    print()
+    print("| length exponent (older protocol) | over the older chain | over the exp2 exponents' "
+          "rates | beside the exp2 exponent | paper |")
+    print("|---|---|---|---|---|")
+    print("\n".join(length_rows(d["quantities"])))
 
 
 if __name__ == "__main__":
