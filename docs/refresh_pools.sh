@@ -11,7 +11,8 @@
 #    pool directory) replace its old ones, or are added.
 # 2. docs/reproduction.md: NAME's run-by-run growth (docs/pool_growth.py)
 #    and the C_rot/C_div tables of every pool (docs/block_trend.py --refit)
-#    and the significance of the start systematics (docs/shift_significance.py)
+#    and the significance of the start systematics (docs/shift_significance.py,
+#    which also rewrites docs/data/start-significance.json for the status tables)
 #    and ell against a fixed start (docs/start_profile.py, which also
 #    rewrites docs/data/start-profile-65536.csv) and the status tables at
 #    the page's top (docs/status_tables.py, from the new JSON) replace the
@@ -61,7 +62,7 @@ mv "$tmp/reproduction.json" docs/reproduction.json
 echo "docs/reproduction.json regenerated"
 # The start systematics' significance (checked against fit-current.json and
 # reproduction_json.py's systematics, so a stale table stops here).
-"$PY" docs/shift_significance.py "$SHIFT" > "$tmp/shift.md"
+"$PY" docs/shift_significance.py "$SHIFT" --json docs/data/start-significance.json > "$tmp/shift.md"
 echo >> "$tmp/shift.md"
 "$PY" docs/start_profile.py "$SHIFT" docs/data/start-profile-65536.csv >> "$tmp/shift.md"
 echo >> "$tmp/shift.md"

@@ -3,7 +3,8 @@
 ("Is the start systematic resolved?") from the committed blocks files:
 
     cargo build --release --example shift_jackknife
-    python3 docs/shift_significance.py target/release/examples/shift_jackknife
+    python3 docs/shift_significance.py target/release/examples/shift_jackknife \
+        [--json docs/data/start-significance.json]
 
 The start systematic of a quantity (docs/analysis.md, "The fit range and its
 systematic error") is the largest change when the exp2 fit start moves by
@@ -140,8 +141,10 @@ def exponent_change(x, errs, central, shifted, tables):
     return change, math.sqrt(variance)
 
 
-def exponent_rows(pts, reports, rs):
-    """One row per exponent and side: the change of the exponent and its error."""
+def exponent_changes(pts, reports, rs):
+    """Per exponent: its label, the start systematic (checked against
+    reproduction_json's) and, per side (-50 %, +50 %), the signed change
+    of the exponent and its jackknife error (`None` for a side with no fit)."""
     out = []
     x = [r["rate"] for r in pts]
     for key, name, label, sign in QUANTITIES:
@@ -163,30 +166,55 @@ def exponent_rows(pts, reports, rs):
         worst = max(abs(c[0]) for c in changes if c)
         if not close(worst, expected):
             raise SystemExit(f"{label}: systematic {worst} is not reproduction_json's {expected}")
+        out.append({"name": label, "systematic": worst,
+                    "changes": [None if c is None else {"shift": shift, "change": c[0], "error": c[1]}
+                                for shift, c in zip((-0.5, 0.5), changes)]})
+    return out
+
+
+def exponent_rows(changes):
+    """One row per exponent: the change of the exponent at each side and its error."""
+    out = []
+    for q in changes:
         cells = []
-        for c in changes:
+        for c in q["changes"]:
             if c is None:
                 cells.append("–")
             else:
-                cells.append(fmt(abs(c[0]), c[1]) + (f", {abs(c[0]) / c[1]:.1f} sd" if c[1] else ""))
-        out.append(f"| {label} | {worst:.3f} | {cells[0]} | {cells[1]} |")
+                e = c["error"]
+                cells.append(fmt(abs(c["change"]), e) + (f", {abs(c['change']) / e:.1f} sd" if e else ""))
+        out.append(f"| {q['name']} | {q['systematic']:.3f} | {cells[0]} | {cells[1]} |")
     return out
 
 
 def main():
-    if len(sys.argv) != 2:
-        raise SystemExit("usage: shift_significance.py SHIFT_JACKKNIFE")
-    binary = sys.argv[1]
+    args = sys.argv[1:]
+    out_json = None
+    if len(args) == 3 and args[1] == "--json":
+        out_json = args[2]
+        args = args[:1]
+    if len(args) != 1:
+        raise SystemExit("usage: shift_significance.py SHIFT_JACKKNIFE [--json PATH]")
+    binary = args[0]
     rs = chain_rows(rows())
     pts = [r for r in rs if r["model"] == "exp2"]
     reports = {r["run"]: shifts(binary, r["run"]) for r in pts}
+    changes = exponent_changes(pts, reports, rs)
     print("| rate | run (sampled strain) | quantity | value (stat) | change at -50 % (jackknife), significance | change at +50 % (jackknife), significance |")
     print("|---|---|---|---|---|---|")
     print("\n".join(per_rate_rows(pts, reports)))
     print()
     print("| exponent | start systematic (reproduction.json) | change with every start at -50 % (jackknife), significance | change with every start at +50 % (jackknife), significance |")
     print("|---|---|---|---|")
-    print("\n".join(exponent_rows(pts, reports, rs)))
+    print("\n".join(exponent_rows(changes)))
+    if out_json:
+        # The exponents' changes with their errors, for status_tables.py's
+        # significance column (it checks the systematics against
+        # reproduction.json, so a stale file is an error there).
+        with open(out_json, "w") as f:
+            json.dump({"source": "python3 docs/shift_significance.py SHIFT_JACKKNIFE --json PATH",
+                       "exponents": changes}, f, indent=1)
+            f.write("\n")
 
 
 if __name__ == "__main__":

@@ -11,7 +11,12 @@ carries the current figures without hand-copied numbers:
 2. Per exponent: the value with both errors, the combined error against
    the issue's target, the paper's value and the distance from it in
    statistical errors and in all the errors (ours in quadrature with the
-   paper's).
+   paper's). Beside them, from docs/data/start-significance.json
+   (docs/shift_significance.py --json), the start systematic in units of
+   its own jackknife error, and the combined error counting the
+   systematic only where that exceeds RESOLVED: the issue's definition
+   (the largest change of two) counts the noise of the shifted refits as
+   a systematic, so the two combined errors bracket what the targets mean.
 3. The window and grid lengths' exponents (x_min of g_y, r_max of C_rot
    and C_div, from the older protocol's tables), over all the older
    chain's rates and over the exp2 exponents' rates, beside the exp2
@@ -32,6 +37,9 @@ from reproduction_json import CHAIN_TOP  # noqa: E402
 # The issue's targets: ell's relative error, the exponents' combined errors.
 ELL_TARGET = 0.15
 TARGETS = {"1/z": 0.02, "1/z'": 0.05, "B/A exponent": 0.08}
+# A start systematic counts as resolved above this many of its own
+# jackknife errors (the "resolved only" column).
+RESOLVED = 2.0
 # The paper's errors (its values are in reproduction.json).
 PAPER_ERRORS = {"1/z": 0.007, "1/z'": 0.016, "B/A exponent": 0.04}
 
@@ -66,12 +74,26 @@ def rate_rows(rates):
     return out
 
 
-def exponent_rows(quantities):
+def significance(q, shifts):
+    """The start systematic of exponent `q` in units of its own jackknife
+    error (from the side that sets it), from start-significance.json's
+    `shifts`; the file must hold the same systematic as reproduction.json."""
+    s = {x["name"]: x for x in shifts}.get(q["name"])
+    if s is None or not math.isclose(s["systematic"], q["systematic"] or 0.0, rel_tol=1e-9):
+        raise SystemExit(f"{q['name']}: docs/data/start-significance.json does not hold "
+                         "reproduction.json's systematic: rerun docs/shift_significance.py --json")
+    side = max((c for c in s["changes"] if c), key=lambda c: abs(c["change"]))
+    return abs(side["change"]) / side["error"]
+
+
+def exponent_rows(quantities, shifts):
     out = []
     for q in quantities:
         if q["name"] not in TARGETS or q["value"] is None:
             continue
         combined = math.hypot(q["error"], q["systematic"] or 0.0)
+        sd = significance(q, shifts)
+        resolved = combined if sd > RESOLVED else q["error"]
         target = TARGETS[q["name"]]
         paper, pe = q["paper"], PAPER_ERRORS[q["name"]]
         dist_stat = abs(q["value"] - paper) / q["error"]
@@ -79,6 +101,7 @@ def exponent_rows(quantities):
         rates = ", ".join(f"{r:g}" for r in q["rates"])
         out.append(f"| {q['name']} | {rates} | {triple(q['value'], q['error'], q['systematic'], two=True)} | "
                    f"{combined:.4f} | {target} ({'met' if combined <= target else 'not met'}) | "
+                   f"{sd:.1f} | {resolved:.4f} ({'met' if resolved <= target else 'not met'}) | "
                    f"{paper} ({pe}) | {dist_stat:.1f} | {dist_all:.1f} |")
     return out
 
@@ -115,10 +138,12 @@ def main():
     print("|---|---|---|---|---|---|")
     print("\n".join(rate_rows(d["rates"])))
     print()
+    shifts = json.load(open(os.path.join(HERE, "data", "start-significance.json")))["exponents"]
     print("| exponent | rates | here (stat) (start sys) | combined | the issue's target | "
+          f"start sys in its own errors | combined, systematic only if > {RESOLVED:g} of them | "
           "paper | from the paper, in statistical errors | in all errors (ours and the paper's) |")
-    print("|---|---|---|---|---|---|---|---|")
-    print("\n".join(exponent_rows(d["quantities"])))
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("\n".join(exponent_rows(d["quantities"], shifts)))
     print()
     print("| length exponent (older protocol) | over the older chain | over the exp2 exponents' "
           "rates | beside the exp2 exponent | paper |")
