@@ -17,7 +17,14 @@ carries the current figures without hand-copied numbers:
    systematic only where that exceeds RESOLVED: the issue's definition
    (the largest change of two) counts the noise of the shifted refits as
    a systematic, so the two combined errors bracket what the targets mean.
-3. The window and grid lengths' exponents (x_min of g_y, r_max of C_rot
+3. What the targets would take: if every rate's errors fall as
+   1/sqrt(strain) (the statistical ones do, "First points"; the
+   exponents' start systematics are within their errors the noise of the
+   shifted refits, so they would too), an error `e` reaches a target `t`
+   at (e / t)^2 times the sampled strain at every rate; the core-hours for
+   the strain to add, from each rate's median particle steps per second
+   over its runs' run.json files (one thread each).
+4. The window and grid lengths' exponents (x_min of g_y, r_max of C_rot
    and C_div, from the older protocol's tables), over all the older
    chain's rates and over the exp2 exponents' rates, beside the exp2
    exponent each should follow (r_max^rot ~ xi, r_max^div ~ ell).
@@ -106,6 +113,44 @@ def exponent_rows(quantities, shifts):
     return out
 
 
+def core_seconds_per_unit(run):
+    """One strain unit of `run` (a committed directory under
+    docs/data/chain-65536) in core-seconds: steps per unit 1 / (rate dt)
+    times N over the median particle steps per second of its runs (the
+    median: sessions that shared the cores or were paused run slower)."""
+    d = os.path.join(HERE, "data", "chain-65536", run)
+    files = sorted(f for f in os.listdir(d) if f.startswith("run-") and f.endswith(".json")) or ["run.json"]
+    runs = [json.load(open(os.path.join(d, f))) for f in files]
+    rates = sorted(r["timing"]["particle_steps_per_s"] * r["threads"] for r in runs)
+    median = (rates[(len(rates) - 1) // 2] + rates[len(rates) // 2]) / 2
+    cfg = runs[0]["config"]
+    return cfg["n"] / (cfg["rate"] * cfg["dt"]) / median
+
+
+def cost_rows(quantities, rates):
+    """Per exponent: the strain factor and core-hours that would bring the
+    statistical error, and the combined one, to the issue's target."""
+    by_rate = {r["rate"]: r for r in rates}
+    out = []
+    for q in quantities:
+        if q["name"] not in TARGETS or q["value"] is None:
+            continue
+        target = TARGETS[q["name"]]
+        runs = [by_rate[x] for x in q["rates"]]
+        unit = [core_seconds_per_unit(r["run"]) for r in runs]
+        cells = []
+        for e in (q["error"], math.hypot(q["error"], q["systematic"] or 0.0)):
+            factor = (e / target) ** 2
+            if factor <= 1:
+                cells += [f"{factor:.2f} (met)", "—"]
+                continue
+            more = [(factor - 1) * r["strain_sampled"] for r in runs]
+            hours = sum(m * u for m, u in zip(more, unit)) / 3600
+            cells += [f"{factor:.2f}", f"{', '.join(f'{m:.0f}' for m in more)}; {hours:.1f}"]
+        out.append(f"| {q['name']} | {target} | {' | '.join(cells)} |")
+    return out
+
+
 # Which exp2 exponent each length's exponent is compared with.
 BESIDE = {"x_min exponent": None, "r_max rot exponent": "1/z", "r_max div exponent": "1/z'"}
 
@@ -144,6 +189,12 @@ def main():
           "paper | from the paper, in statistical errors | in all errors (ours and the paper's) |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     print("\n".join(exponent_rows(d["quantities"], shifts)))
+    print()
+    print("| exponent | target | strain factor, statistical error | more units per rate "
+          "(1e-3 … 5e-5); core-hours | strain factor, combined error | more units per rate; "
+          "core-hours |")
+    print("|---|---|---|---|---|---|")
+    print("\n".join(cost_rows(d["quantities"], d["rates"])))
     print()
     print("| length exponent (older protocol) | over the older chain | over the exp2 exponents' "
           "rates | beside the exp2 exponent | paper |")

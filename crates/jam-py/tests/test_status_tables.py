@@ -51,3 +51,37 @@ def test_resolved_only_counts_a_systematic_above_the_threshold(error, counted):
     assert (0.09 / error > RESOLVED) == counted
     assert float(row[6].split()[0]) == pytest.approx(expected, abs=1e-4)
     assert row[6].endswith("(met)" if expected <= 0.02 else "(not met)")
+
+
+def test_core_seconds_per_unit_is_steps_over_the_median_speed(tmp_path, monkeypatch):
+    import json
+    import status_tables
+    d = tmp_path / "data" / "chain-65536" / "rate-x"
+    d.mkdir(parents=True)
+    # Three runs, one of them paused most of its session (a slow outlier
+    # the median ignores): 1000 particles, 1 / (1e-3 * 0.2) = 5000 steps a
+    # unit, at 1e7 particle steps a second 0.5 s.
+    for name, speed in [("a", 2e7), ("b", 1e7), ("c", 100.0)]:
+        (d / f"run-rate-x-{name}.json").write_text(json.dumps({
+            "threads": 1, "timing": {"particle_steps_per_s": speed},
+            "config": {"n": 1000, "rate": 1e-3, "dt": 0.2}}))
+    monkeypatch.setattr(status_tables, "HERE", str(tmp_path))
+    assert status_tables.core_seconds_per_unit("rate-x") == pytest.approx(0.5)
+
+
+def test_cost_is_the_squared_ratio_times_the_strain(monkeypatch):
+    import status_tables
+    # Statistical error 0.04 against the target 0.02: four times the strain,
+    # so 30 and 60 more units at one and two core-hours a unit, 150 hours.
+    unit = {"r1": 3600.0, "r2": 7200.0}
+    monkeypatch.setattr(status_tables, "core_seconds_per_unit", unit.get)
+    q = {"name": "1/z", "value": 0.3, "error": 0.04, "systematic": 0.0,
+         "rates": [1e-3, 1e-4], "paper": 0.27}
+    rates = [{"rate": 1e-3, "run": "r1", "strain_sampled": 10.0},
+             {"rate": 1e-4, "run": "r2", "strain_sampled": 20.0}]
+    row = cells(status_tables.cost_rows([q], rates)[0])
+    assert row[2] == "4.00"
+    assert row[3] == "30, 60; 150.0"
+    q["error"] = 0.01
+    row = cells(status_tables.cost_rows([q], rates)[0])
+    assert row[2] == "0.25 (met)" and row[3] == "—"
