@@ -14,7 +14,8 @@
 #    and the significance of the start systematics (docs/shift_significance.py,
 #    which also rewrites docs/data/start-significance.json for the status tables)
 #    and ell against a fixed start (docs/start_profile.py, which also
-#    rewrites docs/data/start-profile-65536.csv) and the status tables at
+#    rewrites docs/data/start-profile-65536.csv) and the tail's own decay
+#    length (docs/tail_length.py) and the status tables at
 #    the page's top (docs/status_tables.py, from the new JSON) replace the
 #    tables with the same header (docs/replace_tables.py).
 # 3. docs/reproduction.json (docs/reproduction_json.py).
@@ -65,6 +66,8 @@ echo "docs/reproduction.json regenerated"
 "$PY" docs/shift_significance.py "$SHIFT" --json docs/data/start-significance.json > "$tmp/shift.md"
 echo >> "$tmp/shift.md"
 "$PY" docs/start_profile.py "$SHIFT" docs/data/start-profile-65536.csv >> "$tmp/shift.md"
+echo >> "$tmp/shift.md"
+"$PY" docs/tail_length.py >> "$tmp/shift.md"
 echo >> "$tmp/shift.md"
 "$PY" docs/status_tables.py >> "$tmp/shift.md"
 "$PY" docs/replace_tables.py docs/reproduction.md "$tmp/shift.md"

@@ -45,3 +45,16 @@ def test_status_tables_are_quoted_in_reproduction_md():
     page = (DOCS / "reproduction.md").read_text()
     missing = [r for r in rows if r not in page]
     assert not missing, "reproduction.md does not quote status_tables.py's rows:\n" + "\n".join(missing)
+
+
+def test_tail_length_table_is_quoted_in_reproduction_md():
+    """docs/tail_length.py on the committed pools prints the rows the page
+    quotes ("The tail alone gives the same length"): a pool regenerated
+    without the page updated fails here."""
+    out = subprocess.run([sys.executable, str(DOCS / "tail_length.py")],
+                         capture_output=True, text=True, check=True).stdout
+    rows = [line for line in out.splitlines() if line.startswith("| 0") or line.startswith("| 5e")]
+    assert len(rows) >= 5, out
+    page = (DOCS / "reproduction.md").read_text()
+    missing = [r for r in rows if r not in page]
+    assert not missing, "reproduction.md does not quote tail_length.py's rows:\n" + "\n".join(missing)
