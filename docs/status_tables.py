@@ -121,7 +121,8 @@ def core_seconds_per_unit(run):
     d = os.path.join(HERE, "data", "chain-65536", run)
     files = sorted(f for f in os.listdir(d) if f.startswith("run-") and f.endswith(".json")) or ["run.json"]
     runs = [json.load(open(os.path.join(d, f))) for f in files]
-    rates = sorted(r["timing"]["particle_steps_per_s"] * r["threads"] for r in runs)
+    # Per core: a run on k threads costs k core-seconds a second.
+    rates = sorted(r["timing"]["particle_steps_per_s"] / r["threads"] for r in runs)
     median = (rates[(len(rates) - 1) // 2] + rates[len(rates) // 2]) / 2
     cfg = runs[0]["config"]
     return cfg["n"] / (cfg["rate"] * cfg["dt"]) / median

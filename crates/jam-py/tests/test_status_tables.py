@@ -58,15 +58,16 @@ def test_core_seconds_per_unit_is_steps_over_the_median_speed(tmp_path, monkeypa
     import status_tables
     d = tmp_path / "data" / "chain-65536" / "rate-x"
     d.mkdir(parents=True)
-    # Three runs, one of them paused most of its session (a slow outlier
-    # the median ignores): 1000 particles, 1 / (1e-3 * 0.2) = 5000 steps a
-    # unit, at 1e7 particle steps a second 0.5 s.
-    for name, speed in [("a", 2e7), ("b", 1e7), ("c", 100.0)]:
+    # Four runs of 1000 particles, 1 / (1e-3 * 0.2) = 5000 steps a unit:
+    # per core 2e7 ("a", 4e7 on two threads), 1e7, 3e7 and a run paused
+    # most of its session (100, an outlier the median ignores). The median
+    # per core, 1.5e7, gives 5e6 / 1.5e7 = 1/3 s a unit.
+    for name, speed, threads in [("a", 4e7, 2), ("b", 1e7, 1), ("c", 100.0, 1), ("d", 3e7, 1)]:
         (d / f"run-rate-x-{name}.json").write_text(json.dumps({
-            "threads": 1, "timing": {"particle_steps_per_s": speed},
+            "threads": threads, "timing": {"particle_steps_per_s": speed},
             "config": {"n": 1000, "rate": 1e-3, "dt": 0.2}}))
     monkeypatch.setattr(status_tables, "HERE", str(tmp_path))
-    assert status_tables.core_seconds_per_unit("rate-x") == pytest.approx(0.5)
+    assert status_tables.core_seconds_per_unit("rate-x") == pytest.approx(1 / 3)
 
 
 def test_cost_is_the_squared_ratio_times_the_strain(monkeypatch):
