@@ -117,10 +117,14 @@ def core_seconds_per_unit(run):
     """One strain unit of `run` (a committed directory under
     docs/data/chain-65536) in core-seconds: steps per unit 1 / (rate dt)
     times N over the median particle steps per second of its runs (the
-    median: sessions that shared the cores or were paused run slower)."""
+    median: sessions that shared the cores or were paused run slower;
+    runs without timing, still going when pooled, are left out)."""
     d = os.path.join(HERE, "data", "chain-65536", run)
     files = sorted(f for f in os.listdir(d) if f.startswith("run-") and f.endswith(".json")) or ["run.json"]
-    runs = [json.load(open(os.path.join(d, f))) for f in files]
+    # A run still going when it was pooled has no timing yet.
+    runs = [r for r in (json.load(open(os.path.join(d, f))) for f in files) if r.get("timing")]
+    if not runs:
+        raise SystemExit(f"{d}: no run.json with timing")
     # Per core: a run on k threads costs k core-seconds a second.
     rates = sorted(r["timing"]["particle_steps_per_s"] / r["threads"] for r in runs)
     median = (rates[(len(rates) - 1) // 2] + rates[len(rates) // 2]) / 2

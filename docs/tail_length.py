@@ -17,7 +17,7 @@ x_t to L/2, the one-term form with the periodic image (docs/analysis.md,
 by least squares (b is linear, so the residual is minimised over ell_t
 alone: a grid in log ell_t, then a golden-section search about its best point),
 from x_t = x_min + c ell for c in FACTORS: x_min is where g is smallest on
-[2, L/2] (the bottom of the negative lobe, at 1.4-1.7 ell here: a one-term
+[2, L/2] (the bottom of the negative lobe, at 1.3-1.7 ell here: a one-term
 decay cannot follow g before it), ell the rate's exp2 value
 (fit-current.json), on every rate reproduction.json fits its exponents
 over. The errors are jackknife errors over the pooled blocks

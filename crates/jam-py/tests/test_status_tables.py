@@ -66,6 +66,9 @@ def test_core_seconds_per_unit_is_steps_over_the_median_speed(tmp_path, monkeypa
         (d / f"run-rate-x-{name}.json").write_text(json.dumps({
             "threads": threads, "timing": {"particle_steps_per_s": speed},
             "config": {"n": 1000, "rate": 1e-3, "dt": 0.2}}))
+    # A run still going when pooled: no timing, left out.
+    (d / "run-rate-x-e.json").write_text(json.dumps({
+        "threads": 1, "config": {"n": 1000, "rate": 1e-3, "dt": 0.2}}))
     monkeypatch.setattr(status_tables, "HERE", str(tmp_path))
     assert status_tables.core_seconds_per_unit("rate-x") == pytest.approx(1 / 3)
 
