@@ -86,7 +86,7 @@ def tail_fit(x, g, L, x_t):
 def tail_report(path, L, ell):
     """The x of g's minimum in [2, L/2]; per factor, (x_t, ell_t pooled, its
     jackknife error); and the change from the first factor's ell_t to the
-    last's with its jackknife error."""
+    second's with its jackknife error."""
     jam = jam_package()
     t = jam.jackknife_tables(path)
     x, g = t["pooled"]["corr"]["x"], t["pooled"]["corr"]["g"]
@@ -95,16 +95,16 @@ def tail_report(path, L, ell):
     out, per_table = [], []
     for c in FACTORS:
         x_t = x_min + c * ell
-        pooled = tail_fit(t["pooled"]["corr"]["x"], t["pooled"]["corr"]["g"], L, x_t)[0]
+        pooled = tail_fit(x, g, L, x_t)[0]
         loo = [tail_fit(s["corr"]["x"], s["corr"]["g"], L, x_t)[0] for s in t["leave_one_out"]]
         err = None if pooled is None or None in loo else jam.jackknife_error(loo)
         out.append((x_t, pooled, err))
         per_table.append(loo)
-    first, last = per_table[0], per_table[1]
-    if out[0][1] is None or out[1][1] is None or None in first or None in last:
+    first, second = per_table[0], per_table[1]
+    if out[0][1] is None or out[1][1] is None or None in first or None in second:
         return x_min, out, None
     change = out[1][1] - out[0][1]
-    return x_min, out, (change, jam.jackknife_error([b - a for a, b in zip(first, last)]))
+    return x_min, out, (change, jam.jackknife_error([b - a for a, b in zip(first, second)]))
 
 
 def fmt(v, e):
