@@ -36,6 +36,7 @@ its rows.
 import json
 import math
 import os
+import statistics
 import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -126,8 +127,7 @@ def core_seconds_per_unit(run):
     if not runs:
         raise SystemExit(f"{d}: no run.json with timing")
     # Per core: a run on k threads costs k core-seconds a second.
-    rates = sorted(r["timing"]["particle_steps_per_s"] / r["threads"] for r in runs)
-    median = (rates[(len(rates) - 1) // 2] + rates[len(rates) // 2]) / 2
+    median = statistics.median(r["timing"]["particle_steps_per_s"] / r["threads"] for r in runs)
     cfg = runs[0]["config"]
     return cfg["n"] / (cfg["rate"] * cfg["dt"]) / median
 

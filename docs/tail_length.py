@@ -36,7 +36,8 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 from reproduction_json import chain_rows, rows  # noqa: E402
-from sweep_runs import jam_package  # noqa: E402
+from shift_significance import fmt  # noqa: E402
+from sweep_runs import box_length, jam_package  # noqa: E402
 
 # Tail starts past g's minimum, x_t = x_min + c ell, in units of the rate's exp2 ell.
 FACTORS = [0.5, 1.0, 1.5, 2.0]
@@ -107,15 +108,6 @@ def tail_report(path, L, ell):
     return x_min, out, (change, jam.jackknife_error([b - a for a, b in zip(first, second)]))
 
 
-def fmt(v, e):
-    if v is None:
-        return "–"
-    if e is None:
-        return f"{v:.3g}"
-    d = max(0, 1 - math.floor(math.log10(e))) if e > 0 else 2
-    return f"{v:.{d}f} ({e:.{d}f})"
-
-
 def main():
     pts = [r for r in chain_rows(rows()) if r["model"] == "exp2"]
     heads = " | ".join(f"from x_min + {c:g} ell" for c in FACTORS)
@@ -124,22 +116,13 @@ def main():
     print("|---|---|---|---|" + "---|" * len(FACTORS) + "---|")
     for r in pts:
         path = os.path.join(HERE, "data", "chain-65536", r["run"])
-        L = box_length(path)
+        L = box_length(json.load(open(os.path.join(path, "run.json")))["config"])
         x_min, cells, change = tail_report(path, L, r["ell"])
         shown = " | ".join(f"{x_t:.1f}: {fmt(v, e)}" for x_t, v, e in cells)
         ch = "–" if change is None else (
             f"{fmt(change[0], change[1])}, {abs(change[0]) / change[1]:.1f} sd")
         print(f"| {r['rate']:g} | {r['run']} ({r['strain_sampled']:g}) | "
               f"{fmt(r['ell'], r['ell_error'])} | {x_min:.1f} ({x_min / r['ell']:.2f} ell) | {shown} | {ch} |")
-
-
-def box_length(path):
-    """L from the summary of a run or pool directory (a pool's runs share it)."""
-    for name in ("summary.json",) + tuple(sorted(f for f in os.listdir(path) if f.startswith("summary-"))):
-        p = os.path.join(path, name)
-        if os.path.exists(p):
-            return float(json.load(open(p))["L"])
-    raise SystemExit(f"{path}: no summary with the box length L")
 
 
 if __name__ == "__main__":
