@@ -18,7 +18,9 @@
 #    length (docs/tail_length.py) and the status tables at
 #    the page's top (docs/status_tables.py, from the new JSON) replace the
 #    tables with the same header (docs/replace_tables.py).
-# 3. docs/reproduction.json (docs/reproduction_json.py).
+# 3. docs/reproduction.json (docs/reproduction_json.py), and its exponents
+#    as a new row of docs/data/exponent-history.csv (docs/exponent_history.py,
+#    whose table goes into the page with the others).
 # The prose around the tables quotes their numbers and is not rewritten:
 # read the diff. PY is a Python with the jam package (default: the venv of
 # crates/jam-py/run_pytest.sh); REFIT the refit_run binary, SHIFT the
@@ -61,6 +63,8 @@ print("\n".join(pool_dirs("docs/data/chain-65536")))')
 "$PY" docs/reproduction_json.py > "$tmp/reproduction.json"
 mv "$tmp/reproduction.json" docs/reproduction.json
 echo "docs/reproduction.json regenerated"
+# The exponents' history gains the new state (named by the commit it was made on).
+"$PY" docs/exponent_history.py --record "after $(git rev-parse --short HEAD)"
 # The start systematics' significance (checked against fit-current.json and
 # reproduction_json.py's systematics, so a stale table stops here).
 "$PY" docs/shift_significance.py "$SHIFT" --json docs/data/start-significance.json > "$tmp/shift.md"
@@ -68,6 +72,8 @@ echo >> "$tmp/shift.md"
 "$PY" docs/start_profile.py "$SHIFT" docs/data/start-profile-65536.csv >> "$tmp/shift.md"
 echo >> "$tmp/shift.md"
 "$PY" docs/tail_length.py >> "$tmp/shift.md"
+echo >> "$tmp/shift.md"
+"$PY" docs/exponent_history.py >> "$tmp/shift.md"
 echo >> "$tmp/shift.md"
 "$PY" docs/status_tables.py >> "$tmp/shift.md"
 "$PY" docs/replace_tables.py docs/reproduction.md "$tmp/shift.md"

@@ -58,3 +58,21 @@ def test_tail_length_table_is_quoted_in_reproduction_md():
     page = (DOCS / "reproduction.md").read_text()
     missing = [r for r in rows if r not in page]
     assert not missing, "reproduction.md does not quote tail_length.py's rows:\n" + "\n".join(missing)
+
+
+def test_exponent_history_is_recorded_and_quoted_in_reproduction_md():
+    """docs/data/exponent-history.csv ends with the committed JSON's state
+    (docs/refresh_pools.sh records every refresh), and the page quotes the
+    rows docs/exponent_history.py prints from it ("First exponents")."""
+    from exponent_history import read, same, state
+    doc = json.loads((DOCS / "reproduction.json").read_text())
+    assert same(read()[-1], state(doc, "now")), \
+        "the JSON's exponents are not the history's last row: run docs/refresh_pools.sh"
+    out = subprocess.run([sys.executable, str(DOCS / "exponent_history.py")],
+                         capture_output=True, text=True, check=True).stdout
+    rows = [line for line in out.splitlines() if line.startswith("| ") and not line.startswith("| quantity")
+            and not line.startswith("| recorded")]
+    assert len(rows) >= 10, out
+    page = (DOCS / "reproduction.md").read_text()
+    missing = [r for r in rows if r not in page]
+    assert not missing, "reproduction.md does not quote exponent_history.py's rows:\n" + "\n".join(missing)
