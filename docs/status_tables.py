@@ -151,7 +151,11 @@ def cost_rows(quantities, rates):
                 continue
             more = [(factor - 1) * r["strain_sampled"] for r in runs]
             hours = sum(m * u for m, u in zip(more, unit)) / 3600
-            cells += [f"{factor:.2f}", f"{', '.join(f'{m:.0f}' for m in more)}; {hours:.1f}"]
+            # A factor just above 1 would print as 1.00 beside "not met", and
+            # its units as zeros: one more digit, and tenths below a unit.
+            shown = f"{factor:.2f}" if f"{factor:.2f}" != "1.00" else f"{factor:.3f}"
+            units = ", ".join(f"{m:.0f}" if m >= 1 else f"{m:.2g}" for m in more)
+            cells += [shown, f"{units}; {hours:.1f}"]
         out.append(f"| {q['name']} | {target} | {' | '.join(cells)} |")
     return out
 

@@ -86,6 +86,11 @@ def test_cost_is_the_squared_ratio_times_the_strain(monkeypatch):
     row = cells(status_tables.cost_rows([q], rates)[0])
     assert row[2] == "4.00"
     assert row[3] == "30, 60; 150.0"
+    # Just above the target: the factor 1.004 is not "1.00", and the units
+    # are 0.04 and 0.08 (0.2 core-hours), not zeros.
+    q["error"] = 0.02004
+    row = cells(status_tables.cost_rows([q], rates)[0])
+    assert row[2] == "1.004" and row[3] == "0.04, 0.08; 0.2"
     q["error"] = 0.01
     row = cells(status_tables.cost_rows([q], rates)[0])
     assert row[2] == "0.25 (met)" and row[3] == "—"
