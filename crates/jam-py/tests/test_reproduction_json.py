@@ -3,6 +3,7 @@ committed tables under docs/data/chain-65536 (issue 18: every number in it
 from a committed script): a table added or refitted without regenerating
 the JSON, or a number edited by hand, fails here."""
 import json
+import re
 import pathlib
 import subprocess
 import sys
@@ -76,3 +77,27 @@ def test_exponent_history_is_recorded_and_quoted_in_reproduction_md():
     page = (DOCS / "reproduction.md").read_text()
     missing = [r for r in rows if r not in page]
     assert not missing, "reproduction.md does not quote exponent_history.py's rows:\n" + "\n".join(missing)
+
+
+def quoted(text, value):
+    """`value (e) (s)` as quoted, in units of its last digit, matches the JSON to rounding."""
+    v, e, s = value
+    m = re.fullmatch(r"(-?\d+\.(\d+)) \((\d+)\) \((\d+)\)", text)
+    assert m, text
+    unit = 10.0 ** -len(m.group(2))
+    for quoted_value, true in ((float(m.group(1)), v), (int(m.group(3)) * unit, e), (int(m.group(4)) * unit, s)):
+        assert abs(quoted_value - true) <= 0.5 * unit + 1e-12, f"{text} is not {v} ({e}) ({s})"
+
+
+def test_the_prose_quotes_the_current_exponents():
+    """The bold exponent statements of "First exponents" are the JSON's
+    values: prose written at an earlier state of the pools fails here (the
+    trap that made the history a generated table)."""
+    doc = json.loads((DOCS / "reproduction.json").read_text())
+    q = {x["name"]: (x["value"], x["error"], x["systematic"]) for x in doc["quantities"]}
+    page = " ".join((DOCS / "reproduction.md").read_text().split())
+    for name, pattern in (("1/z", r"\*\*1/z = ([^*]+)\*\*"), ("1/z'", r"\*\*1/z' = ([^*]+)\*\*"),
+                          ("B/A exponent", r"\*\*The B/A exponent, ([^*]+)\*\*")):
+        found = re.findall(pattern, page)
+        assert len(found) == 1, (name, found)
+        quoted(found[0], q[name])
