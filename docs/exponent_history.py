@@ -13,7 +13,7 @@ systematic and chi²/dof, as docs/reproduction.json held them. `--record`
 (docs/refresh_pools.sh, after it regenerated the JSON) adds the current
 JSON as a row named LABEL (the refresh names it `after COMMIT`, the HEAD
 it was made on) unless the last row is the same state; `--seed`
-read every committed version of the JSON (`git log -- docs/reproduction.json`)
+reads every committed version of the JSON (`git log -- docs/reproduction.json`)
 and kept each change of the exponents, named by its commit. Why a file:
 the page's prose once quoted this history by hand and went stale (the lead
 quoted values two refreshes old); a table made from a file that the
