@@ -24,7 +24,8 @@ over. The errors are jackknife errors over the pooled blocks
 (jam.jackknife_tables), x_t held fixed; the change from the first start to
 the second is formed per leave-one-block-out table, so its error is the
 change's own (the later starts reach the noise of g, about 2e-4, and
-their errors grow fast).
+their errors grow fast). A second table fits the first start's length
+against the rate (exponent_table), beside exp2's 1/z' over the same rates.
 """
 import json
 import math
@@ -35,7 +36,7 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from reproduction_json import chain_rows, rows  # noqa: E402
+from reproduction_json import chain_rows, exponent, power_law, rows  # noqa: E402
 from shift_significance import fmt  # noqa: E402
 from sweep_runs import box_length, jam_package  # noqa: E402
 
@@ -110,6 +111,7 @@ def tail_report(path, L, ell):
 
 def main():
     pts = [r for r in chain_rows(rows()) if r["model"] == "exp2"]
+    first = []
     heads = " | ".join(f"from x_min + {c:g} ell" for c in FACTORS)
     print(f"| rate | run (sampled strain) | exp2 ell (stat) | minimum of g at | {heads} | "
           f"change from x_min + {FACTORS[0]:g} ell to + {FACTORS[1]:g} ell (jackknife), significance |")
@@ -123,7 +125,30 @@ def main():
             f"{fmt(change[0], change[1])}, {abs(change[0]) / change[1]:.1f} sd")
         print(f"| {r['rate']:g} | {r['run']} ({r['strain_sampled']:g}) | "
               f"{fmt(r['ell'], r['ell_error'])} | {x_min:.1f} ({x_min / r['ell']:.2f} ell) | {shown} | {ch} |")
+        first.append((r["rate"], cells[0][1], cells[0][2]))
+    print()
+    print(exponent_table(first, pts))
 
+
+def exponent_table(first, pts):
+    """The tail length from the first start against the rate: its power-law
+    exponent (weighted least squares in logs, the error times
+    sqrt(chi²/dof) where that exceeds 1, as reproduction_json.exponent does
+    for exp2's ell), beside exp2's 1/z' over the same rates: a second
+    estimate of 1/z' with its own statistical error."""
+    ok = [(g, v, e) for g, v, e in first if v is not None and e]
+    out = ["| ell estimator | rates | exponent of ell against the rate (stat) | chi²/dof |",
+           "|---|---|---|---|"]
+    if len(ok) >= 3:
+        a, e, chi2 = power_law([g for g, _, _ in ok], [v for _, v, _ in ok], [s for _, _, s in ok])
+        e *= max(1.0, chi2) ** 0.5
+        out.append(f"| tail from x_min + {FACTORS[0]:g} ell | {', '.join(f'{g:g}' for g, _, _ in ok)} | "
+                   f"{fmt(-a, e)} | {chi2:.2f} |")
+    q = exponent(pts, "ell", "1/z'", -1)
+    out.append(f"| exp2 (1/z' of reproduction.json, its statistical error) | "
+               f"{', '.join(f'{g:g}' for g in q['rates'])} | {fmt(q['value'], q['error'])} | "
+               f"{q['chi2_per_dof']:.2f} |")
+    return "\n".join(out)
 
 if __name__ == "__main__":
     main()

@@ -54,8 +54,9 @@ def test_tail_length_table_is_quoted_in_reproduction_md():
     without the page updated fails here."""
     out = subprocess.run([sys.executable, str(DOCS / "tail_length.py")],
                          capture_output=True, text=True, check=True).stdout
-    rows = [line for line in out.splitlines() if line.startswith("| 0") or line.startswith("| 5e")]
-    assert len(rows) >= 5, out
+    rows = [line for line in out.splitlines() if line.startswith("| 0") or line.startswith("| 5e")
+            or line.startswith("| tail from") or line.startswith("| exp2 (")]
+    assert len(rows) >= 7, out  # six rates and the two exponent rows at least
     page = (DOCS / "reproduction.md").read_text()
     missing = [r for r in rows if r not in page]
     assert not missing, "reproduction.md does not quote tail_length.py's rows:\n" + "\n".join(missing)

@@ -49,3 +49,17 @@ def test_no_decay_in_range_is_none():
 def test_too_few_points_is_an_error():
     with pytest.raises(ValueError, match="fewer than 3 points"):
         tail_fit(X, -image(X, 10.0), L, L / 2 - 0.6)
+
+
+def test_the_exponent_table_fits_a_power_law_in_the_rate():
+    # ell_t = 2 rate^-0.4 exactly (errors 5 %): the tail row must give
+    # 0.400 with chi^2 0; exp2's ell = 3 rate^-0.3 gives 0.300.
+    from tail_length import exponent_table
+    rates = [1e-3, 5e-4, 2e-4, 1e-4]
+    first = [(g, 2.0 * g ** -0.4, 0.1 * g ** -0.4) for g in rates]
+    pts = [{"rate": g, "n": 65536, "model": "exp2", "ell": 3.0 * g ** -0.3, "ell_error": 0.15 * g ** -0.3,
+            "_shifted": {"ell": []}} for g in rates]
+    rows = exponent_table(first, pts).splitlines()
+    assert rows[2].startswith("| tail from x_min + 0.5 ell | 0.001, 0.0005, 0.0002, 0.0001 | 0.400 (")
+    assert rows[2].endswith("| 0.00 |")
+    assert "| 0.300 (" in rows[3]
