@@ -3,6 +3,7 @@ committed tables under docs/data/chain-65536 (issue 18: every number in it
 from a committed script): a table added or refitted without regenerating
 the JSON, or a number edited by hand, fails here."""
 import json
+import math
 import re
 import pathlib
 import subprocess
@@ -102,3 +103,18 @@ def test_the_prose_quotes_the_current_exponents():
         found = re.findall(pattern, page)
         assert len(found) == 1, (name, found)
         quoted(found[0], q[name])
+
+
+def test_the_lead_counts_the_rates_at_15_percent():
+    """The lead's "ell is at 15 % at K rates of M" counts the chain's exp2
+    rates whose ell meets the issue's 15 % (statistical and start
+    systematic in quadrature), from the JSON."""
+    from reproduction_json import chain_rows
+    from status_tables import ELL_TARGET
+    doc = json.loads((DOCS / "reproduction.json").read_text())
+    rates = [r for r in chain_rows(doc["rates"]) if r["model"] == "exp2" and r["ell"]]
+    met = [r for r in rates if math.hypot(r["ell_error"], r["ell_systematic"] or 0.0) / r["ell"] <= ELL_TARGET]
+    words = ["no", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten"]
+    page = " ".join((DOCS / "reproduction.md").read_text().split())
+    found = re.findall(r"\*\*ell is at 15 % at (\w+) rates? of (\w+)\*\*", page)
+    assert found == [(words[len(met)], words[len(rates)])], (found, len(met), len(rates))
