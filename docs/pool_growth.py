@@ -15,6 +15,7 @@ xi and ell of the two shifted refits it comes from).
 """
 import glob
 import json
+import math
 import os
 import re
 import subprocess
@@ -47,6 +48,18 @@ def is_pool(path):
     """Whether directory `path` holds blocks files (a pool of docs/pool_runs.sh)."""
     return os.path.isfile(os.path.join(path, "blocks.json")) or bool(
         glob.glob(os.path.join(path, "blocks-*.json")))
+
+
+def frame_strain(sp):
+    """The strain between two line frames of a state point (or run config):
+    `corr_every` in whole steps, as the run took it
+    (jam_integrate::steps_for_interval, BlockSet::strain_sampled): at 3e-4
+    and dt = 0.2 a frame every 0.01 is every 167 steps, 0.01002 strain."""
+    per_step = sp["dt"] if sp["rate"] == 0 else abs(sp["rate"] * sp["dt"])
+    steps = sp["corr_every"] / per_step
+    nearest = round(steps)
+    whole = nearest if abs(steps - nearest) < 1e-9 * max(nearest, 1) else math.ceil(steps)
+    return max(whole, 1) * per_step
 
 
 def pool_dirs(root):
@@ -110,7 +123,7 @@ def main(argv):
     if runs is None:
         raise SystemExit(f"{path}: its sources do not name the {len(pool['line_blocks'])} blocks it holds")
     counts = [k for _, k in runs]
-    every = pool["state_point"]["corr_every"]
+    every = frame_strain(pool["state_point"])
     print(f"| runs of {os.path.basename(os.path.abspath(path))} | sampled strain | blocks | model (start) | xi (stat) (sys) | ell (stat) (sys) | ell, relative (quadrature) | refits from the -50 % and +50 % starts: xi, ell |")
     print("|---|---|---|---|---|---|---|---|")
     for k in range(1, len(counts) + 1):

@@ -50,7 +50,7 @@ from sweep_runs import box_length, read_table  # noqa: E402
 from reproduction import beta_over_nu, far_ratio  # noqa: E402
 from reproduction import rows as table_rows  # noqa: E402
 import block_trend  # noqa: E402
-from pool_growth import is_pool, read_pool  # noqa: E402
+from pool_growth import frame_strain, is_pool, read_pool  # noqa: E402
 import collapse  # noqa: E402
 # The paper's values, for the reader (name as the paper writes it; the
 # values reproduction.md quotes beside ours).
@@ -69,7 +69,7 @@ def sampled_strain(d):
     if is_pool(d):
         b = read_pool(d)
         frames = sum(x["frames"] for x in b["line_blocks"])
-        return round(frames * b["state_point"]["corr_every"], 6)
+        return round(frames * frame_strain(b["state_point"]), 6)
     if os.path.exists(interim):
         return json.load(open(interim))["strain_sampled"]
     c = json.load(open(os.path.join(d, "run.json")))["config"]

@@ -21,6 +21,9 @@ import re
 import subprocess
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from pool_growth import frame_strain  # noqa: E402
+
 C = [1, 1.5, 2, 2.5, 3, 3.5, 4]
 FIELDS = ["xi", "xi_error", "xi_systematic", "ell", "ell_error", "ell_systematic",
           "B_over_A", "B_over_A_error", "B_over_A_systematic", "xi_exp1", "xi_exp1_error"]
@@ -55,10 +58,11 @@ def main(argv):
 
 
 def fit_interval(d):
-    """The line-frame interval (strain) of a run directory or blocks file."""
+    """The strain between line frames of a run directory or blocks file, in
+    whole steps as the run took it (pool_growth.frame_strain)."""
     if os.path.isfile(d):
-        return json.load(open(d))["state_point"]["corr_every"]
-    return json.load(open(os.path.join(d, "run.json")))["config"]["corr_every"]
+        return frame_strain(json.load(open(d))["state_point"])
+    return frame_strain(json.load(open(os.path.join(d, "run.json")))["config"])
 
 
 def used(stderr, corr_every):

@@ -118,3 +118,13 @@ def test_the_lead_counts_the_rates_at_15_percent():
     page = " ".join((DOCS / "reproduction.md").read_text().split())
     found = re.findall(r"\*\*ell is at 15 % at (\w+) rates? of (\w+)\*\*", page)
     assert found == [(words[len(met)], words[len(rates)])], (found, len(met), len(rates))
+
+
+def test_the_frame_strain_is_the_interval_in_whole_steps():
+    """pool_growth.frame_strain takes corr_every in whole steps as the run
+    does (jam_integrate::whole_steps): exact at 1e-3 (50 steps), rounded
+    up at 3e-4 (166.67 steps, taken as 167)."""
+    from pool_growth import frame_strain
+    assert abs(frame_strain({"rate": 1e-3, "dt": 0.2, "corr_every": 0.01}) - 0.01) < 1e-15
+    assert abs(frame_strain({"rate": 3e-4, "dt": 0.2, "corr_every": 0.01}) - 167 * 6e-5) < 1e-15
+    assert abs(frame_strain({"rate": 0.0, "dt": 0.2, "corr_every": 0.5}) - 0.6) < 1e-15

@@ -229,9 +229,22 @@ impl BlockSet {
         self.line_blocks.iter().map(|b| b.frames()).sum()
     }
 
-    /// Strain sampled by the blocks: frames times the frame interval.
+    /// Strain sampled by the blocks: frames times the strain between two
+    /// frames, which is `corr_every` in whole steps
+    /// ([`jam_integrate::steps_for_interval`], as the run's
+    /// [`Schedule`] takes it). Where `corr_every` is not a whole number of
+    /// steps the two differ: at rate 3e-4 and dt = 0.2 a frame every 0.01
+    /// is every 167 steps, 0.01002 strain, so 3992 frames are 40.0 units,
+    /// not 39.92.
     pub fn strain_sampled(&self) -> f64 {
-        self.frames() as f64 * self.state_point.corr_every
+        let sp = &self.state_point;
+        let steps = jam_integrate::steps_for_interval(sp.corr_every, sp.rate, sp.dt);
+        let per_step = if sp.rate == 0.0 {
+            sp.dt
+        } else {
+            (sp.rate * sp.dt).abs()
+        };
+        self.frames() as f64 * steps as f64 * per_step
     }
 
     /// The pooled line correlations of all the blocks (corr.csv's table).
