@@ -363,7 +363,8 @@ fn other_state_points_unequal_blocks_and_foreign_files_are_refused() {
 
 /// The sampled strain counts the frame interval in whole steps, as the run
 /// took it: 0.01 at 1e-2 and dt = 0.2 is 5 steps exactly, at 3e-3 it is
-/// 16.67 steps, taken as 17 (0.0102 strain a frame).
+/// 16.67 steps, taken as 17 (0.0102 strain a frame); at zero rate the
+/// frames are counted in time.
 #[test]
 fn the_sampled_strain_is_the_frames_in_whole_steps() {
     let mut set = BlockSet::load(&dir("b"), BlockFilter::Full).unwrap();
@@ -371,4 +372,7 @@ fn the_sampled_strain_is_the_frames_in_whole_steps() {
     assert!((set.strain_sampled() - 1.0).abs() < 1e-12);
     set.state_point.rate = 3e-3;
     assert!((set.strain_sampled() - 100.0 * 17.0 * 3e-3 * 0.2).abs() < 1e-12);
+    // At zero rate the interval is time: 0.01 is one step of dt = 0.2.
+    set.state_point.rate = 0.0;
+    assert!((set.strain_sampled() - 100.0 * 0.2).abs() < 1e-12);
 }
