@@ -36,7 +36,7 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from reproduction_json import chain_rows, exponent, power_law, rows  # noqa: E402
+from reproduction_json import chain_rows, exponent, rows  # noqa: E402
 from shift_significance import fmt  # noqa: E402
 from sweep_runs import box_length, jam_package  # noqa: E402
 
@@ -136,14 +136,16 @@ def exponent_table(first, pts):
     sqrt(chi²/dof) where that exceeds 1, as reproduction_json.exponent does
     for exp2's ell), beside exp2's 1/z' over the same rates: a second
     estimate of 1/z' with its own statistical error."""
-    ok = [(g, v, e) for g, v, e in first if v is not None and e]
+    # The tail's lengths as rows of exp2 ells without shifted fits, so
+    # that the one exponent fit (and its chi² scaling) serves both.
+    tail = [{"rate": g, "n": None, "model": "exp2", "ell": v, "ell_error": e, "_shifted": {"ell": []}}
+            for g, v, e in first if v is not None and e]
     out = ["| ell estimator | rates | exponent of ell against the rate (stat) | chi²/dof |",
            "|---|---|---|---|"]
-    if len(ok) >= 3:
-        a, e, chi2 = power_law([g for g, _, _ in ok], [v for _, v, _ in ok], [s for _, _, s in ok])
-        e *= max(1.0, chi2) ** 0.5
-        out.append(f"| tail from x_min + {FACTORS[0]:g} ell | {', '.join(f'{g:g}' for g, _, _ in ok)} | "
-                   f"{fmt(-a, e)} | {chi2:.2f} |")
+    if len(tail) >= 3:
+        t = exponent(tail, "ell", "1/z'", -1)
+        out.append(f"| tail from x_min + {FACTORS[0]:g} ell | {', '.join(f'{g:g}' for g in t['rates'])} | "
+                   f"{fmt(t['value'], t['error'])} | {t['chi2_per_dof']:.2f} |")
     q = exponent(pts, "ell", "1/z'", -1)
     out.append(f"| exp2 (1/z' of reproduction.json, its statistical error) | "
                f"{', '.join(f'{g:g}' for g in q['rates'])} | {fmt(q['value'], q['error'])} | "

@@ -161,12 +161,26 @@ pub fn steps_for_interval(interval: f64, shear_rate: f64, dt: f64) -> u64 {
     if interval.is_nan() || interval <= 0.0 {
         return 0;
     }
-    let per_step = if shear_rate == 0.0 {
+    whole_steps(interval / strain_per_step(shear_rate, dt)).max(1)
+}
+
+/// The strain one step advances, `|shear_rate| dt` (the time `dt` at zero
+/// rate): what [`steps_for_interval`] divides an interval by, and what a
+/// count of steps is multiplied by to give the strain it covered.
+///
+/// ```
+/// use jam_integrate::{steps_for_interval, strain_per_step};
+/// // 0.01 strain at 3e-4 is 166.67 steps, taken as 167: 0.01002 strain.
+/// let covered = steps_for_interval(0.01, 3e-4, 0.2) as f64 * strain_per_step(3e-4, 0.2);
+/// assert!((covered - 0.01002).abs() < 1e-12);
+/// assert_eq!(strain_per_step(0.0, 0.5), 0.5);
+/// ```
+pub fn strain_per_step(shear_rate: f64, dt: f64) -> f64 {
+    if shear_rate == 0.0 {
         dt
     } else {
         (shear_rate * dt).abs()
-    };
-    whole_steps(interval / per_step).max(1)
+    }
 }
 
 /// Error type observers return.

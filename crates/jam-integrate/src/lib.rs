@@ -12,7 +12,7 @@ pub mod stepper;
 pub use driver::{
     DEFAULT_MAX_DISPLACEMENT, Frame, NoObserver, Observer, ObserverError, Observers, RestartState,
     RunError, RunSummary, ShearDriver, ShearParams, relax_overlaps, steps_for_interval,
-    whole_steps,
+    strain_per_step, whole_steps,
 };
 pub use stepper::{
     Euler, Heun, STEPPER_NAMES, StepContext, StepFailure, StepReport, Stepper, stepper_by_name,

@@ -239,12 +239,7 @@ impl BlockSet {
     pub fn strain_sampled(&self) -> f64 {
         let sp = &self.state_point;
         let steps = jam_integrate::steps_for_interval(sp.corr_every, sp.rate, sp.dt);
-        let per_step = if sp.rate == 0.0 {
-            sp.dt
-        } else {
-            (sp.rate * sp.dt).abs()
-        };
-        self.frames() as f64 * steps as f64 * per_step
+        self.frames() as f64 * steps as f64 * jam_integrate::strain_per_step(sp.rate, sp.dt)
     }
 
     /// The pooled line correlations of all the blocks (corr.csv's table).
