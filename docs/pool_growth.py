@@ -15,12 +15,14 @@ xi and ell of the two shifted refits it comes from).
 """
 import glob
 import json
-import math
 import os
 import re
 import subprocess
 import sys
 import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from sweep_runs import jam_package  # noqa: E402
 
 
 def fmt(v, e, s, digits):
@@ -52,14 +54,13 @@ def is_pool(path):
 
 def frame_strain(sp):
     """The strain between two line frames of a state point (or run config):
-    `corr_every` in whole steps, as the run took it
-    (jam_integrate::steps_for_interval, BlockSet::strain_sampled): at 3e-4
-    and dt = 0.2 a frame every 0.01 is every 167 steps, 0.01002 strain."""
-    per_step = sp["dt"] if sp["rate"] == 0 else abs(sp["rate"] * sp["dt"])
-    steps = sp["corr_every"] / per_step
-    nearest = round(steps)
-    whole = nearest if abs(steps - nearest) < 1e-9 * max(nearest, 1) else math.ceil(steps)
-    return max(whole, 1) * per_step
+    `corr_every` in whole steps, as the run took it (jam.steps_for_interval
+    and jam.strain_per_step, the Rust functions BlockSet::strain_sampled
+    uses): at 3e-4 and dt = 0.2 a frame every 0.01 is every 167 steps,
+    0.01002 strain."""
+    jam = jam_package()
+    steps = jam.steps_for_interval(sp["corr_every"], sp["rate"], sp["dt"])
+    return steps * jam.strain_per_step(sp["rate"], sp["dt"])
 
 
 def pool_dirs(root):

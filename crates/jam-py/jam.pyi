@@ -188,6 +188,13 @@ def defaults() -> dict[str, Any]:
 def box_length(n: int, phi: float, ratio: float = 1.4) -> float:
     """Box side L of n bidisperse disks at packing fraction phi, as jam run builds it."""
 
+def steps_for_interval(interval: float, rate: float, dt: float) -> int:
+    """The steps jam run takes for a strain interval: interval / (|rate| dt)
+    as a whole count (nearest within 1e-9, else rounded up; 0 for interval <= 0)."""
+
+def strain_per_step(rate: float, dt: float) -> float:
+    """The strain of one step, |rate| dt (dt at zero rate)."""
+
 def read_frames(path: PathLike) -> list[Frame]:
     """Every frame of an extended-XYZ file or LAMMPS dump, arrays as numpy arrays."""
 

@@ -60,7 +60,7 @@ pub mod module {
     #[pymodule_export]
     use crate::observe::State;
     #[pymodule_export]
-    use crate::run::{box_length, defaults, run};
+    use crate::run::{box_length, defaults, run, steps_for_interval, strain_per_step};
 
     /// Adds `__version__` (the jam workspace version).
     #[pymodule_init]

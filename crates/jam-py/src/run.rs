@@ -362,3 +362,22 @@ pub fn box_length(n: usize, phi: f64, ratio: f64) -> PyResult<f64> {
     b.validate()
         .map_err(|e| PyValueError::new_err(e.to_string()))
 }
+
+/// The steps `jam run` takes for a strain `interval` at `rate` and time
+/// step `dt` (time units at zero rate): `interval / (|rate| dt)` as a whole
+/// count, the nearest integer within 1e-9 of it and otherwise rounded up,
+/// at least 1 for a positive interval and 0 for one `<= 0`
+/// (jam_integrate::steps_for_interval). At 3e-4 and dt = 0.2 a frame every
+/// 0.01 strain is 167 steps, not 166.67.
+#[pyfunction]
+pub fn steps_for_interval(interval: f64, rate: f64, dt: f64) -> u64 {
+    jam_integrate::steps_for_interval(interval, rate, dt)
+}
+
+/// The strain one step advances, `|rate| dt` (the time `dt` at zero rate):
+/// a count of steps times this is the strain it covered
+/// (jam_integrate::strain_per_step).
+#[pyfunction]
+pub fn strain_per_step(rate: f64, dt: f64) -> f64 {
+    jam_integrate::strain_per_step(rate, dt)
+}

@@ -37,7 +37,7 @@ assert pathlib.Path(jam.__file__).parent == pathlib.Path(module_dir), jam.__file
 assert jam.__version__, "no __version__"
 for f in (jam.run, jam.read_frames, jam.statics, jam.fit, jam.defaults, jam.correlations,
           jam.power_law, jam.load_run, jam.load_sweep, jam.box_length, jam.jackknife_error,
-          jam.jackknife_tables):
+          jam.jackknife_tables, jam.steps_for_interval, jam.strain_per_step):
     assert f.__doc__ and len(f.__doc__) > 100, f"{f.__name__} has no docstring"
 # jackknife_error on a list (no numpy needed): estimates 1, 2, 3 give
 # sqrt(2/3 * 2).

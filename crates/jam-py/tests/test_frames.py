@@ -102,6 +102,21 @@ def test_statics_of_a_hand_built_frame_against_brute_force(tmp_path, strain):
     assert frame["vx"] is None
 
 
+def test_steps_for_interval_is_the_runs_whole_step_rule():
+    """Hand counts: 0.01 / (1e-3 * 0.2) = 50 exactly; 0.3 / (1e-4 * 0.2) is
+    14999.999... in floats and must be 15000; 0.01 / (3e-4 * 0.2) = 166.67
+    rounds up to 167; a time at zero rate; nothing for no interval."""
+    assert jam.steps_for_interval(0.01, 1e-3, 0.2) == 50
+    assert jam.steps_for_interval(0.3, 1e-4, 0.2) == 15000
+    assert jam.steps_for_interval(0.01, 3e-4, 0.2) == 167
+    assert jam.steps_for_interval(0.5, 0.0, 0.2) == 3
+    assert jam.steps_for_interval(1e-9, 1e-3, 0.2) == 1
+    assert jam.steps_for_interval(0.0, 1e-3, 0.2) == 0
+    assert jam.strain_per_step(3e-4, 0.2) == pytest.approx(6e-5, rel=1e-15)
+    assert jam.strain_per_step(-3e-4, 0.2) == pytest.approx(6e-5, rel=1e-15)
+    assert jam.strain_per_step(0.0, 0.5) == 0.5
+
+
 def test_box_length_is_the_runs():
     for n, phi, ratio in [(64, 0.8433, 1.4), (65, 0.84, 1.4), (1000, 0.5, 2.0)]:
         small, big = (n + 1) // 2, n // 2
