@@ -24,7 +24,13 @@ carries the current figures without hand-copied numbers:
    at (e / t)^2 times the sampled strain at every rate; the core-hours for
    the strain to add, from each rate's median particle steps per second
    over its runs' run.json files (one thread each).
-4. The window and grid lengths' exponents (x_min of g_y, r_max of C_rot
+4. Where a core-hour goes furthest: per exponent and rate, how much one
+   more core-hour of strain at that rate alone would cut the exponent's
+   statistical error (that rate's errors times sqrt(S / (S + dS)), the
+   weighted fit's slope error with the current sqrt(chi^2/dof) scaling
+   kept), so that a session with a few core-hours spends them where the
+   exponents gain most.
+5. The window and grid lengths' exponents (x_min of g_y, r_max of C_rot
    and C_div, from the older protocol's tables), over all the older
    chain's rates and over the exp2 exponents' rates, beside the exp2
    exponent each should follow (r_max^rot ~ xi, r_max^div ~ ell).
@@ -41,7 +47,7 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from reproduction_json import CHAIN_TOP  # noqa: E402
+from reproduction_json import CHAIN_TOP, power_law  # noqa: E402
 # The issue's targets: ell's relative error, the exponents' combined errors.
 ELL_TARGET = 0.15
 TARGETS = {"1/z": 0.02, "1/z'": 0.05, "B/A exponent": 0.08}
@@ -160,6 +166,45 @@ def cost_rows(quantities, rates):
     return out
 
 
+# Each exponent's length in reproduction.json's rates (reproduction_json.main).
+KEYS = {"1/z": "xi", "1/z'": "ell", "B/A exponent": "b_over_a"}
+
+
+def slope_error(rates, key, scale):
+    """The slope error of the weighted power-law fit of `key` over `rates`
+    (reproduction_json.power_law, from the weights alone), with rate i's
+    error multiplied by scale[i]."""
+    x = [r["rate"] for r in rates]
+    y = [r[key] for r in rates]
+    s = [r[key + "_error"] * f for r, f in zip(rates, scale)]
+    return power_law(x, y, s)[1]
+
+
+def leverage_rows(quantities, rates, core_hours=1.0):
+    """Per exponent: its statistical error, and per rate the relative cut
+    of that error if `core_hours` more of strain went to that rate alone
+    (errors there falling as 1/sqrt(strain)), with the strain it buys."""
+    by_rate = {r["rate"]: r for r in rates}
+    out = []
+    for q in quantities:
+        if q["name"] not in KEYS or q["value"] is None or len(q["rates"]) < 3:
+            continue
+        runs = [by_rate[x] for x in q["rates"]]
+        key = KEYS[q["name"]]
+        # The current error is the weights' error times max(1, sqrt(chi^2/dof)),
+        # a factor the scatter sets; it is kept as it is.
+        now = slope_error(runs, key, [1.0] * len(runs))
+        cells = []
+        for i, r in enumerate(runs):
+            more = core_hours * 3600 / core_seconds_per_unit(r["run"])
+            scale = [1.0] * len(runs)
+            scale[i] = math.sqrt(r["strain_sampled"] / (r["strain_sampled"] + more))
+            cut = 1 - slope_error(runs, key, scale) / now
+            cells.append(f"{-100 * cut:.1f} % ({more:.0f} units)")
+        out.append(f"| {q['name']} | {q['error']:.4f} | {' | '.join(cells)} |")
+    return out
+
+
 # Which exp2 exponent each length's exponent is compared with.
 BESIDE = {"x_min exponent": None, "r_max rot exponent": "1/z", "r_max div exponent": "1/z'"}
 
@@ -204,6 +249,12 @@ def main():
           "core-hours |")
     print("|---|---|---|---|---|---|")
     print("\n".join(cost_rows(d["quantities"], d["rates"])))
+    print()
+    rates = next(q["rates"] for q in d["quantities"] if q["name"] == "1/z")
+    print("| exponent | statistical error | one core-hour more at "
+          + " | at ".join(f"{r:g}" for r in rates) + " |")
+    print("|---|---|" + "---|" * len(rates))
+    print("\n".join(leverage_rows(d["quantities"], d["rates"])))
     print()
     print("| length exponent (older protocol) | over the older chain | over the exp2 exponents' "
           "rates | beside the exp2 exponent | paper |")

@@ -94,3 +94,39 @@ def test_cost_is_the_squared_ratio_times_the_strain(monkeypatch):
     q["error"] = 0.01
     row = cells(status_tables.cost_rows([q], rates)[0])
     assert row[2] == "0.25 (met)" and row[3] == "—"
+
+
+def test_leverage_is_the_weighted_slope_error_with_one_rate_sharpened(monkeypatch):
+    """One core-hour at a rate shrinks that rate's error by sqrt(S / (S + dS));
+    the cut is checked against the closed form of a weighted log-log slope,
+    sigma_a = 1 / sqrt(sum w (ln x - mean_w)^2) with w = (y / sigma)^2."""
+    import status_tables
+
+    # Three rates; one strain unit costs 36, 360 and 3600 core-seconds, so
+    # a core-hour buys 100, 10 and 1 units.
+    cost = {"a": 36.0, "b": 360.0, "c": 3600.0}
+    monkeypatch.setattr(status_tables, "core_seconds_per_unit", lambda run: cost[run])
+    rates = [{"rate": r, "run": run, "strain_sampled": 100.0, "xi": y, "xi_error": e}
+             for r, run, y, e in ((1e-3, "a", 2.0, 0.1), (1e-4, "b", 4.0, 0.3), (1e-5, "c", 8.0, 0.8))]
+    q = {"name": "1/z", "value": 0.3, "error": 0.0123, "rates": [1e-3, 1e-4, 1e-5]}
+
+    def closed_form(sig):
+        x = [math.log(r["rate"]) for r in rates]
+        w = [(r["xi"] / s) ** 2 for r, s in zip(rates, sig)]
+        mean = sum(wi * xi for wi, xi in zip(w, x)) / sum(w)
+        return 1 / math.sqrt(sum(wi * (xi - mean) ** 2 for wi, xi in zip(w, x)))
+
+    base = [r["xi_error"] for r in rates]
+    want = []
+    for i, more in enumerate((100.0, 10.0, 1.0)):
+        sig = list(base)
+        sig[i] *= math.sqrt(100.0 / (100.0 + more))
+        want.append(-100 * (1 - closed_form(sig) / closed_form(base)))
+    (row,) = status_tables.leverage_rows([q], rates)
+    c = cells(row)
+    assert c[:2] == ["1/z", "0.0123"]
+    got = [float(x.split(" %")[0]) for x in c[2:]]
+    assert got == pytest.approx(want, abs=0.051)
+    assert [x.split("(")[1] for x in c[2:]] == ["100 units)", "10 units)", "1 units)"]
+    # The cheap, well-measured end gains most here; the cut is a real cut.
+    assert got[0] < got[2] < 0
