@@ -280,12 +280,16 @@ def older_sections(z_rates):
     return out
 
 
+# The exp2 exponents: the length (a key of the rate rows), the paper's
+# name, and the sign that makes the paper's exponent of the power law.
+EXPONENTS = [("xi", "1/z", -1.0), ("ell", "1/z'", -1.0), ("b_over_a", "B/A exponent", 1.0)]
+
+
 def main():
     rs = rows()
     chain = chain_rows(rs)
     quantities = []
-    for key, name, sign in [("xi", "1/z", -1.0), ("ell", "1/z'", -1.0),
-                            ("b_over_a", "B/A exponent", 1.0)]:
+    for key, name, sign in EXPONENTS:
         q = exponent(chain, key, name, sign)
         above = [r for r in rs if r not in chain and r["model"] == "exp2"]
         if above and q["value"] is not None:

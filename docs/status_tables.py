@@ -47,7 +47,7 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from reproduction_json import CHAIN_TOP, power_law  # noqa: E402
+from reproduction_json import CHAIN_TOP, EXPONENTS, power_law  # noqa: E402
 # The issue's targets: ell's relative error, the exponents' combined errors.
 ELL_TARGET = 0.15
 TARGETS = {"1/z": 0.02, "1/z'": 0.05, "B/A exponent": 0.08}
@@ -166,8 +166,8 @@ def cost_rows(quantities, rates):
     return out
 
 
-# Each exponent's length in reproduction.json's rates (reproduction_json.main).
-KEYS = {"1/z": "xi", "1/z'": "ell", "B/A exponent": "b_over_a"}
+# Each exponent's length in reproduction.json's rates.
+KEYS = {name: key for key, name, _ in EXPONENTS}
 
 
 def slope_error(rates, key, scale):
