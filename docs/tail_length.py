@@ -152,5 +152,6 @@ def exponent_table(first, pts):
                f"{q['chi2_per_dof']:.2f} |")
     return "\n".join(out)
 
+
 if __name__ == "__main__":
     main()
